@@ -15,6 +15,7 @@ from levdrop.fluid.curvature import surface_curvature
 from levdrop.fluid.diagnostics import aspect_ratio, drop_diagnostics, inertia_tensor
 from levdrop.fluid.lattice import cubic_lattice, initial_particles, l2_surface_radius, shell_lattice
 from levdrop.fluid.neighbours import neighbour_list
+from levdrop.fluid.step import MPSDrop, MPSParameters
 from levdrop.fluid.surface import detect_surface
 from levdrop.fluid.surface_mesh import spread_surface_forces, vertex_areas_and_volume
 
@@ -250,3 +251,56 @@ def test_surface_force_spreading_keeps_force_and_moment():
     f = spread_surface_forces(x, outer.astype(np.int64), pts, F, nb.ptr, nb.idx, re)
     assert np.allclose(f.sum(0), F.sum(0), atol=1e-10)
     assert np.allclose(np.cross(x, f).sum(0), np.cross(pts, F).sum(0), atol=1e-13)
+
+
+def _oblate_mean_curvature(s, z, b, c, offset=0.0):
+    """k1 + k2 of the oblate spheroid (b, b, c) at the points of parametric latitude through
+    (s, z), or of its parallel surface at distance ``offset`` outside (each principal
+    curvature k becomes k / (1 + k offset))."""
+    beta = np.arctan2(z / c, s / b)
+    q = b * b * np.sin(beta) ** 2 + c * c * np.cos(beta) ** 2
+    k1, k2 = b * c / q**1.5, c / (b * np.sqrt(q))  # meridional, azimuthal
+    return k1 / (1 + k1 * offset) + k2 / (1 + k2 * offset)
+
+
+def test_the_surface_a_deformed_drop_shows_its_curvature_is_the_shells_parallel_surface():
+    """Where the curvature of a deformed MPS drop comes from (paper/rotating.md section 13).
+    The ring-shell lattice deformed into a spheroid (deformation_l2 = -0.2, the settled shape
+    of a drop spun at Sigma ~ 0.3) puts its outer shell on the spheroid of semi-axes
+    r_out (1+eps)^(-1/2), r_out (1+eps); the surface points lie l0/2 outside along the normal,
+    on the shell's PARALLEL surface, which is rounder than the spheroid the drop stands for (the
+    affine image of the sphere of radius a).  The step's curvature (kernel form) matches the
+    parallel surface's exact k1 + k2 to second order in l0; against the affine image its
+    equator-pole contrast is off at first order: a geometric O(l0) of the particle
+    representation, not of the curvature operator.  Orders are fitted slopes of log error
+    against log l0 over a/6 ... a/16 (scikit-fem's convergence test)."""
+    eps = -0.2
+    ratios = (6, 8, 12, 16)
+    parallel, contrast = [], []
+    for n in ratios:
+        l0 = A / n
+        x0, _ = initial_particles((0, 0, 0), A, l0, lattice="ring_shells")
+        r_out = np.linalg.norm(x0, axis=1).max()
+        x, u = initial_particles((0, 0, 0), A, l0, lattice="ring_shells", deformation_l2=eps)
+        params = MPSParameters(
+            density=1260.0, surface_tension=0.0634, kinematic_viscosity=2e-5, particle_spacing=l0
+        )
+        geo = MPSDrop(params, x, u).geometry()
+        xs = x[geo.surface_index]
+        s, z = np.hypot(xs[:, 0], xs[:, 1]), xs[:, 2]
+        shell = (r_out / math.sqrt(1 + eps), r_out * (1 + eps))
+        drop = (A / math.sqrt(1 + eps), A * (1 + eps))
+        equator, pole = np.abs(z) < 0.3 * shell[1], np.abs(z) > 0.8 * shell[1]
+        err = geo.curvature / _oblate_mean_curvature(s, z, *shell, offset=0.5 * l0) - 1
+        parallel.append(np.sqrt(np.mean(err**2)))
+        err = geo.curvature / _oblate_mean_curvature(s, z, *drop) - 1
+        contrast.append(err[pole].mean() - err[equator].mean())
+    slope = lambda e: np.polyfit(np.log(1.0 / np.array(ratios)), np.log(np.abs(e)), 1)[0]  # noqa: E731
+    # the operator on the surface it sees: rms 0.26, 0.14, 0.062, 0.036 % at a/6 ... a/16 (order
+    # 2.0, measured); bound at a/12 5x the measured value, order above 1.5 (second order, not first)
+    assert parallel[2] < 3e-3
+    assert slope(parallel) > 1.5
+    # the drop's curvature contrast between pole and equator: 5.6, 4.1, 2.8, 2.1 % (order 0.98,
+    # measured), of one sign (the MPS surface is rounder: poles too curved, equator too flat)
+    assert all(c > 0 for c in contrast)
+    assert 0.7 < slope(contrast) < 1.3

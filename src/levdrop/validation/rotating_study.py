@@ -1,0 +1,137 @@
+"""The MPS side of the spinning-drop study (issue 14): run a free drop started close to the
+rotating equilibrium at a rotational Bond number Sigma, and judge its settled shape against the
+theory of ``rotating_drop``.
+
+A point is the scene ``data/scenes/rotating_drop.yaml`` with the overrides of
+``start_overrides``: the spheroid with the equilibrium's moment of inertia, spun at the
+equilibrium's Omega (``rotating_drop.spheroid_start``), at the spacing a / ratio.  A run
+conserves its angular momentum L, so the drop settles wherever the MPS equilibrium of that L
+lies; the judgement is therefore self-consistent (paper/rotating.md section 9): the settled
+Omega gives the settled Sigma = rho Omega^2 a^3 / (8 sigma), and the run's second-moment H is
+compared with the theory's ``H_moments`` at that Sigma, as the relative error of H - 1.
+
+    python -m levdrop.validation.rotating_study --bond 0.1 0.2 --ratio 6 8 --out DIR
+
+prints the table (and writes DIR/rotating_study.csv); a/12 points cost ~2-3 min each at
+dt = 0.5 of the capillary limit on 2 cores (paper/rotating.md section 13).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..io import write_csv
+from ..scene import SceneError, load_scene, parse_overrides
+from .rotating_drop import angular_velocity, bond_number, equilibrium_shape, spheroid_start
+
+SCENE = Path(__file__).resolve().parents[3] / "data" / "scenes" / "rotating_drop.yaml"
+# the settled values are means over the last part of the run: the l = 2 transient of the start
+# decays with a^2/(5 nu) = 4 ms at 50 cSt; the window spans ~one rotating-frame l = 2 period
+SETTLED_FRACTION = 0.4
+
+
+def start_overrides(
+    bond: float, spacing_ratio: float, radius: float, density: float, surface_tension: float
+) -> dict:
+    """Scene overrides (``scene.apply_overrides``) of a start close to the equilibrium at ``bond``."""
+    if not 0.0 <= bond < 0.55:
+        raise SceneError(
+            "bond", f"{bond!r}: the study's Sigma must be in [0, 0.55) (the axisymmetric branch)"
+        )
+    if spacing_ratio < 4:
+        raise SceneError(
+            "spacing_ratio", f"{spacing_ratio!r}: a / l0 must be >= 4 (a drop of a few particles)"
+        )
+    start = spheroid_start(bond)
+    return {
+        "drop.initial.spin": [0.0, 0.0, angular_velocity(bond, radius, density, surface_tension)],
+        "drop.initial.deformation_l2": float(start["deformation_l2"]),
+        "numerics.mps.particle_spacing": radius / spacing_ratio,
+    }
+
+
+def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: float) -> dict:
+    """The settled state of a run's series and its judgement against the theory."""
+    t = ts["t"].to_numpy()
+    last = ts[t >= t[-1] - SETTLED_FRACTION * (t[-1] - t[0])]
+    omega = float(2 * math.pi * last["omega_z"].mean())  # rev/s in the series
+    bond = bond_number(omega, radius, density, surface_tension)
+    h = float(last["H"].mean())
+    h_theory = equilibrium_shape(bond).aspect_ratio_moments
+    lz = ts["Lz"].to_numpy()
+    finite = bool(np.all(np.isfinite(ts.select_dtypes("number").to_numpy())))
+    return {
+        "omega_settled": omega,
+        "bond_settled": bond,
+        "H": h,
+        "H_spread": float(last["H"].max() - last["H"].min()),
+        "H_theory": h_theory,
+        "H_minus_1_error": (h - 1.0) / (h_theory - 1.0) - 1.0 if h_theory > 1.0 else math.nan,
+        "L_drift": float(np.max(np.abs(lz / lz[0] - 1.0))),
+        "volume_change": float(ts["volume"].iloc[-1] / ts["volume"].iloc[0] - 1.0),
+        "finite": finite,
+    }
+
+
+def run_point(
+    bond: float, spacing_ratio: float, out_dir, end_time: float | None = None, progress=False, overrides=None
+) -> dict:
+    """Run one point of the study into ``out_dir`` (a run directory) and judge it; ``overrides``
+    (dotted scene keys, ``scene.apply_overrides``) go on top of the start's."""
+    from ..fluid.run import run_scene
+
+    base = load_scene(SCENE)
+    d = base.drop
+    keys = start_overrides(bond, spacing_ratio, d.radius, d.material.density, d.material.surface_tension)
+    keys.update(overrides or {})
+    if end_time is not None:
+        keys["numerics.end_time"] = end_time
+    scene = load_scene(SCENE, keys)
+    t0 = time.perf_counter()
+    metrics = run_scene(scene, out_dir, progress=progress)
+    wall = time.perf_counter() - t0
+    ts = pd.read_csv(Path(out_dir) / "timeseries.csv")
+    row = {"bond": bond, "spacing_ratio": spacing_ratio, "particles": int(metrics["n_particles"])}
+    row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension))
+    row.update(steps=int(metrics["steps"]), wall_seconds=wall)
+    return row
+
+
+def format_row(r: dict) -> str:
+    """One line of the printed table."""
+    return (
+        f"Sigma0 {r['bond']:5.3f} a/{r['spacing_ratio']:<4g} N {r['particles']:6d}: "
+        f"settled Sigma {r['bond_settled']:.4f}, H {r['H']:.4f} (theory {r['H_theory']:.4f}), "
+        f"H-1 error {100 * r['H_minus_1_error']:+6.2f} %, L drift {100 * r['L_drift']:.3f} %, "
+        f"V change {100 * r['volume_change']:+.2f} %, {r['steps']} steps, {r['wall_seconds']:.0f} s"
+    )
+
+
+def main(argv=None) -> None:  # pragma: no cover - a study run on purpose
+    ap = argparse.ArgumentParser(
+        prog="python -m levdrop.validation.rotating_study", description=__doc__.split("\n")[0]
+    )
+    ap.add_argument("--bond", type=float, nargs="+", default=[0.1, 0.2, 0.3])
+    ap.add_argument("--ratio", type=float, nargs="+", default=[6, 8, 12])
+    ap.add_argument("--end", type=float, default=None, help="end time [s] (the scene's 25 ms by default)")
+    ap.add_argument("--out", required=True, help="directory for the runs and rotating_study.csv")
+    ap.add_argument("--set", action="append", metavar="KEY=VALUE", help="a scene key for every point")
+    args = ap.parse_args(argv)
+    extra = parse_overrides(args.set)
+    out = Path(args.out)
+    rows = []
+    for bond in args.bond:
+        for ratio in args.ratio:
+            rows.append(run_point(bond, ratio, out / f"bond{bond:g}_a{ratio:g}", args.end, overrides=extra))
+            print(format_row(rows[-1]), flush=True)
+    write_csv(out / "rotating_study.csv", pd.DataFrame(rows))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

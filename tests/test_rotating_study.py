@@ -70,3 +70,60 @@ def test_a_short_run_of_the_study_scene(tmp_path):
     assert row["L_drift"] < 1e-4
     assert row["bond_settled"] == pytest.approx(0.2, rel=0.05)
     assert (tmp_path / "run" / "metrics.json").exists()
+
+
+def test_lobe_fit_recovers_two_modes_and_an_offset():
+    # a synthetic w(t) with the model's rates at Sigma = 0.05 (lab frame) and a static offset
+    rates = rs.lobe_rates_theory(0.05, A, RHO, SIGMA, 2e-5)
+    t = np.linspace(1e-3, 0.02, 400)
+    w = 0.02 * np.exp(rates[0] * (t - t[0])) + (0.01 + 0.005j) * np.exp(rates[1] * (t - t[0])) + 0.003
+    fit = rs.fit_lobe_rates(t, w, rates * (1 + 0.05))  # started 5 % off
+    assert np.allclose(fit["rates"], rates, rtol=1e-8)
+    assert fit["misfit"] < 1e-8
+
+
+def test_the_models_lab_rates_at_rest_and_spinning():
+    # at rest the two rates are the l = 2 pair -D/2M +- i sqrt(K/M - ...): complex conjugates
+    r0 = rs.lobe_rates_theory(0.0, A, RHO, SIGMA, 2e-5)
+    assert r0[0] == pytest.approx(np.conj(r0[1]), rel=1e-6)
+    # spinning (inviscid, near the sphere): i (Omega -+ sqrt(Omega^2 + omega0^2)) in the lab, so
+    # their half sum is the spin Omega (the pattern's prograde drift, G = -M on the sphere)
+    r = rs.lobe_rates_theory(1e-4, A, RHO, SIGMA, 0.0)
+    omega = math.sqrt(8 * SIGMA * 1e-4 / (RHO * A**3))
+    assert 0.5 * (r[0] + r[1]).imag == pytest.approx(omega, rel=1e-3)
+
+
+@pytest.fixture(scope="module")
+def lobe_runs(tmp_path_factory):
+    """a/6, 20 cSt, seeded with deformation_m2 = 0.03, 20 ms: at rest and at Sigma = 0.05."""
+    root = tmp_path_factory.mktemp("lobes")
+    keys = {"drop.initial.deformation_m2": 0.03, "drop.material.kinematic_viscosity": 2e-5}
+    return {b: rs.run_point(b, 6, root / f"b{b}", end_time=0.02, overrides=keys) for b in (0.0, 0.05)}
+
+
+def test_the_two_lobed_mode_of_a_drop_at_rest_is_the_viscous_l2_mode(lobe_runs):
+    # at rest the m = 2 seed is the l = 2 mode, whatever its m: against the exact viscous mode
+    # (Prosperetti's characteristic equation, validation.viscous_mode; not the Ritz model's
+    # Lamb damping).  Bounds from the a/6 l = 2 errors of the m = 0 runs (README / paper/mps.md:
+    # period +1.2 %, decay +16 % at a/6): frequency 2 %, decay 25 %.  Measured: frequency
+    # +0.002 %, decay -15.6 %, fit misfit 0.013
+    from levdrop.validation.viscous_mode import viscous_drop_mode
+
+    exact = viscous_drop_mode(2, A, RHO, SIGMA, 2e-5)["rate"]
+    s = lobe_runs[0.0]["rate_prograde"]
+    assert abs(s.imag / exact.imag - 1) < 0.02
+    assert abs(s.real / exact.real - 1) < 0.25
+    assert lobe_runs[0.0]["lobe_fit_misfit"] < 0.05
+
+
+def test_spin_splits_the_two_lobed_mode_as_the_coriolis_force_says(lobe_runs):
+    # at Sigma = 0.05 the prograde and retrograde waves of the seed run at i (Omega +- sqrt(Omega^2
+    # + omega0^2)) (Ritz model, lab frame): a test of the Coriolis dynamics of the MPS drop, where
+    # its shape is still right.  Bounds: the a/6 l = 2 frequency error (2 %, above) plus the
+    # model's own O(Sigma^2) shape corrections, 3 %.  Measured: +1.08 / +1.50 %, splitting
+    # +1.34 %, L drift 0.043 % (a/12, 30 ms: +0.98 / +1.29 %; paper/rotating.md section 14)
+    r = lobe_runs[0.05]
+    assert abs(r["frequency_error_retrograde"]) < 0.03
+    assert abs(r["frequency_error_prograde"]) < 0.03
+    assert abs(r["splitting_error"]) < 0.03
+    assert r["L_drift"] < 5e-3  # the issue's 0.5 % per run

@@ -121,6 +121,7 @@ class InitialState:
     deformation_l2: float = 0.0
     spin: tuple[float, float, float] = (0.0, 0.0, 0.0)  # rad/s
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s
+    deformation_m2: float = 0.0  # two-lobed seed (fluid/lattice.py initial_particles)
 
 
 @dataclass(frozen=True)
@@ -547,7 +548,12 @@ def _build(d: dict, source: str) -> Scene:
         centre=_vec(dd["centre"]),
         material=material,
         model=dd["model"],
-        initial=InitialState(float(ini["deformation_l2"]), _vec(ini["spin"]), _vec(ini["velocity"])),
+        initial=InitialState(
+            float(ini["deformation_l2"]),
+            _vec(ini["spin"]),
+            _vec(ini["velocity"]),
+            float(ini["deformation_m2"]),
+        ),
     )
     drives = {}
     for name, dv in d["drives"].items():

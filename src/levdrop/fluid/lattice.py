@@ -165,9 +165,17 @@ def initial_particles(
     deformation_l2: float = 0.0,
     spin=(0.0, 0.0, 0.0),
     velocity=(0.0, 0.0, 0.0),
+    deformation_m2: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (N, 3) and velocities (N, 3): solid-body spin about the centroid plus translation."""
+    """Positions (N, 3) and velocities (N, 3): solid-body spin about the centroid plus translation.
+
+    ``deformation_m2`` e seeds the two-lobed mode of a spinning drop (paper/rotating.md section
+    14): the volume-preserving map (x, y, z) -> (x (1 + e), y / (1 + e), z) of the lattice
+    (after its l2 shape), whose surface is r = a (1 + e sin^2(theta) cos(2 phi)) to first order
+    in e, the l = 2, m = 2 spherical harmonic."""
     x = lattices[lattice](radius, spacing, deformation_l2)
+    if deformation_m2:
+        x = x * np.array([1.0 + deformation_m2, 1.0 / (1.0 + deformation_m2), 1.0])
     x = x - x.mean(axis=0)  # centroid exactly at the drop centre
     u = np.cross(np.asarray(spin, float), x) + np.asarray(velocity, float)
     return x + np.asarray(centre, float), u

@@ -72,6 +72,12 @@ COLUMNS = [
     "Lx",
     "Ly",
     "Lz",
+    "Ixx",
+    "Iyy",
+    "Izz",
+    "Ixy",
+    "Ixz",
+    "Iyz",
     "kinetic_energy",
     "velocity_x",
     "velocity_y",
@@ -126,6 +132,7 @@ def initial_drop(scene: Scene, params: MPSParameters | None = None) -> MPSDrop:
         deformation_l2=d.initial.deformation_l2,
         spin=d.initial.spin,
         velocity=d.initial.velocity,
+        deformation_m2=d.initial.deformation_m2,
     )
     return MPSDrop(params, x, u)
 

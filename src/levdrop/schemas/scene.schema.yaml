@@ -50,6 +50,10 @@ properties:
         properties:
           # relative amplitude eps of an l=2 shape r = a (1 + eps P2(cos theta)), volume kept
           deformation_l2: {type: number, minimum: -0.5, maximum: 0.5, default: 0.0}
+          # a two-lobed (l = 2, m = 2) seed e: (x, y, z) -> (x (1 + e), y / (1 + e), z) after the
+          # lattice and its l2 shape, volume kept exactly; r = a (1 + e sin^2(theta) cos(2 phi)) to
+          # first order in e (fluid/lattice.py initial_particles)
+          deformation_m2: {type: number, minimum: -0.3, maximum: 0.3, default: 0.0}
           spin: {type: array, items: {type: number}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}      # rad/s
           velocity: {type: array, items: {type: number}, minItems: 3, maxItems: 3, default: [0.0, 0.0, 0.0]}  # m/s
   drives:

@@ -25,10 +25,17 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.optimize import least_squares
 
 from ..io import write_csv
 from ..scene import SceneError, load_scene, parse_overrides
-from .rotating_drop import angular_velocity, bond_number, equilibrium_shape, spheroid_start
+from .rotating_drop import (
+    angular_velocity,
+    bond_number,
+    equilibrium_shape,
+    lobe_mode_dynamics,
+    spheroid_start,
+)
 
 SCENE = Path(__file__).resolve().parents[3] / "data" / "scenes" / "rotating_drop.yaml"
 # the settled values are means over the last part of the run: the l = 2 transient of the start
@@ -72,8 +79,9 @@ def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: fl
         "H": h,
         "H_spread": float(last["H"].max() - last["H"].min()),
         "H_theory": h_theory,
-        "H_minus_1_error": (h - 1.0) / (h_theory - 1.0) - 1.0 if h_theory > 1.0 else math.nan,
-        "L_drift": float(np.max(np.abs(lz / lz[0] - 1.0))),
+        # a drop at rest (Sigma = 0) has no H - 1 or L to compare relatively
+        "H_minus_1_error": (h - 1.0) / (h_theory - 1.0) - 1.0 if h_theory - 1.0 > 1e-9 else math.nan,
+        "L_drift": float(np.max(np.abs(lz / lz[0] - 1.0))) if lz[0] != 0 else math.nan,
         "volume_change": float(ts["volume"].iloc[-1] / ts["volume"].iloc[0] - 1.0),
         "finite": finite,
     }
@@ -100,7 +108,102 @@ def run_point(
     row = {"bond": bond, "spacing_ratio": spacing_ratio, "particles": int(metrics["n_particles"])}
     row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension))
     row.update(steps=int(metrics["steps"]), wall_seconds=wall)
+    if scene.drop.initial.deformation_m2:
+        row.update(
+            judge_lobes(
+                ts,
+                d.radius,
+                d.material.density,
+                d.material.surface_tension,
+                scene.drop.material.kinematic_viscosity,
+            )
+        )
     return row
+
+
+# --------------------------------------------------------------------------- the two-lobed mode
+def lobe_amplitude(ts: pd.DataFrame) -> np.ndarray:
+    """The complex amplitude of the two-lobed (m = 2) shape, w = (M_xx - M_yy + 2 i M_xy) / (M_xx +
+    M_yy) from the second moments M = tr(I)/2 E - I about the centroid: a pattern x^2 - y^2 turned
+    by psi about z has w proportional to exp(2 i psi); the axisymmetric drop has w = 0."""
+    return ((ts["Iyy"] - ts["Ixx"]).to_numpy() - 2j * ts["Ixy"].to_numpy()) / ts["Izz"].to_numpy()
+
+
+def lobe_rates_theory(bond: float, radius: float, density: float, surface_tension: float, nu: float):
+    """The two complex rates s (1/s) of the m = 2 mode in the LAB frame, w ~ exp(s t), from the
+    Ritz model of ``rotating_drop.lobe_mode_dynamics`` (rotating frame) plus 2 i Omega (the
+    pattern turns with the frame), sorted by frequency (retrograde first)."""
+    t0 = math.sqrt(density * radius**3 / surface_tension)
+    oh = density * nu / math.sqrt(density * surface_tension * radius)
+    mode = lobe_mode_dynamics(bond)
+    omega = angular_velocity(bond, radius, density, surface_tension)
+    rates = mode.roots(oh)[:2] / t0 + 2j * omega
+    return np.array(sorted(rates, key=lambda z: z.imag))
+
+
+def fit_lobe_rates(t: np.ndarray, w: np.ndarray, guess) -> dict:
+    """Fit w(t) = A exp(s1 t) + B exp(s2 t) + C (C: the lattice's and the seed's static m = 2
+    content) by least squares from the ``guess`` rates; the rates sorted by frequency, and the
+    relative misfit."""
+    t = np.asarray(t, float) - t[0]
+
+    def model(p):
+        return (
+            (p[0] + 1j * p[1]) * np.exp((p[4] + 1j * p[5]) * t)
+            + (p[2] + 1j * p[3]) * np.exp((p[6] + 1j * p[7]) * t)
+            + (p[8] + 1j * p[9])
+        )
+
+    def residual(p):
+        e = model(p) - w
+        return np.r_[e.real, e.imag]
+
+    g = sorted(guess, key=lambda z: z.imag)
+    p0 = [w[0].real / 2, 0.0, w[0].real / 2, 0.0, g[0].real, g[0].imag, g[1].real, g[1].imag, 0.0, 0.0]
+    sol = least_squares(residual, p0, x_scale="jac")
+    rates = sorted([sol.x[4] + 1j * sol.x[5], sol.x[6] + 1j * sol.x[7]], key=lambda z: z.imag)
+    misfit = float(np.linalg.norm(residual(sol.x)) / np.linalg.norm(np.r_[w.real, w.imag]))
+    return {"rates": np.array(rates), "misfit": misfit}
+
+
+# the seed's fast transient (higher modes of the affine start, the l = 2 m = 0 adjustment) is left
+# out of the fit: 1 ms, a tenth of the l = 2 period
+LOBE_FIT_START = 1.0e-3
+
+
+def judge_lobes(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, nu: float) -> dict:
+    """The m = 2 mode of a seeded run against the Ritz model at the run's own mean Omega."""
+    omega = float(2 * math.pi * ts["omega_z"].mean())
+    bond = bond_number(omega, radius, density, surface_tension)
+    theory = lobe_rates_theory(bond, radius, density, surface_tension, nu)
+    keep = ts["t"].to_numpy() >= LOBE_FIT_START
+    fit = fit_lobe_rates(ts["t"].to_numpy()[keep], lobe_amplitude(ts)[keep], theory)
+    s, r = fit["rates"], theory
+    return {
+        "bond_mean": bond,
+        "rate_retrograde": s[0],
+        "rate_prograde": s[1],
+        "theory_retrograde": r[0],
+        "theory_prograde": r[1],
+        "frequency_error_retrograde": s[0].imag / r[0].imag - 1.0,
+        "frequency_error_prograde": s[1].imag / r[1].imag - 1.0,
+        "splitting_error": (s[1].imag - s[0].imag) / (r[1].imag - r[0].imag) - 1.0,
+        "decay_ratio_retrograde": s[0].real / r[0].real,
+        "decay_ratio_prograde": s[1].real / r[1].real,
+        "lobe_fit_misfit": fit["misfit"],
+    }
+
+
+def format_lobes(r: dict) -> str:
+    return (
+        f"    m = 2: retrograde {r['rate_retrograde'].real:+.1f}{r['rate_retrograde'].imag:+.1f}i "
+        f"(model {r['theory_retrograde'].real:+.1f}{r['theory_retrograde'].imag:+.1f}i), prograde "
+        f"{r['rate_prograde'].real:+.1f}{r['rate_prograde'].imag:+.1f}i (model "
+        f"{r['theory_prograde'].real:+.1f}{r['theory_prograde'].imag:+.1f}i) 1/s; frequency errors "
+        f"{100 * r['frequency_error_retrograde']:+.2f} / {100 * r['frequency_error_prograde']:+.2f} %, "
+        f"splitting {100 * r['splitting_error']:+.2f} %, decay / model {r['decay_ratio_retrograde']:.2f} / "
+        f"{r['decay_ratio_prograde']:.2f}, fit misfit {r['lobe_fit_misfit']:.3f}"
+    )
 
 
 def format_row(r: dict) -> str:
@@ -122,15 +225,31 @@ def main(argv=None) -> None:  # pragma: no cover - a study run on purpose
     ap.add_argument("--end", type=float, default=None, help="end time [s] (the scene's 25 ms by default)")
     ap.add_argument("--out", required=True, help="directory for the runs and rotating_study.csv")
     ap.add_argument("--set", action="append", metavar="KEY=VALUE", help="a scene key for every point")
+    ap.add_argument(
+        "--lobes",
+        type=float,
+        default=0.0,
+        metavar="E",
+        help="seed the two-lobed mode (deformation_m2) and fit it",
+    )
     args = ap.parse_args(argv)
     extra = parse_overrides(args.set)
+    if args.lobes:
+        extra["drop.initial.deformation_m2"] = args.lobes
     out = Path(args.out)
     rows = []
     for bond in args.bond:
         for ratio in args.ratio:
             rows.append(run_point(bond, ratio, out / f"bond{bond:g}_a{ratio:g}", args.end, overrides=extra))
             print(format_row(rows[-1]), flush=True)
-    write_csv(out / "rotating_study.csv", pd.DataFrame(rows))
+            if "rate_prograde" in rows[-1]:
+                print(format_lobes(rows[-1]), flush=True)
+    table = pd.DataFrame(rows)
+    for col in table.columns:  # complex rates as two real columns
+        if table[col].dtype == complex:
+            table[col + "_re"], table[col + "_im"] = table[col].to_numpy().real, table[col].to_numpy().imag
+            table = table.drop(columns=col)
+    write_csv(out / "rotating_study.csv", table)
 
 
 if __name__ == "__main__":  # pragma: no cover

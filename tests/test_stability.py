@@ -291,3 +291,25 @@ def test_fast_spin(tmp_path):
     L = ts["Lz"].to_numpy()
     assert abs(L[-1] / L[0] - 1) < 0.01
     assert ts["H"].max() < 1.05 and m["finite"] and m["max_radius_max"] < 1.3 * s.drop.radius
+
+
+def test_spinning_drop_beyond_the_two_lobed_bifurcation(tmp_path):
+    """The spinning-drop study's fastest case (issue 14; paper/rotating.md): a drop started as the
+    study starts its points, at the equilibrium of Sigma = 0.33 (406 rad/s, 65 rev/s, rim speed
+    0.45 m/s), just above the two-lobed bifurcation (0.3135), seeded with a 3 % two-lobed shape,
+    20 ms at a/6.  There the lobes grow only secularly (~8 1/s at 20 cSt, paper section 8): in 20
+    ms the drop stays one, spinning drop.  Expected: L conserved within the issue's 0.5 % (no
+    torque), finite, flattened (H > 1.2; the theory's H_moments 1.47, the MPS drop is rounder,
+    section 13), one connected drop within 1.5 equatorial radii.  (Spun up from a sphere at
+    Sigma0 = 0.55 instead, the violent first oscillation, H 1.0 -> 1.8, costs 1.5 % of L at a/6
+    and 0.76 % at a/8: section 13.)"""
+    from levdrop.validation import rotating_study as rs
+
+    keys = {"drop.initial.deformation_m2": 0.03, "drop.material.kinematic_viscosity": 2.0e-5}
+    row = rs.run_point(0.33, 6, tmp_path / "spin", end_time=20.0e-3, overrides=keys)
+    ts = pd.read_csv(tmp_path / "spin" / "timeseries.csv")
+    keep(ts)
+    m = json.loads((tmp_path / "spin" / "metrics.json").read_text())
+    assert row["L_drift"] < 5e-3
+    assert m["finite"] and ts["H"].iloc[-1] > 1.2
+    assert m["max_radius_max"] < 1.5 * 1.2 * A  # the equator of the settled shape is ~1.2 a

@@ -106,3 +106,48 @@ def test_step_records_its_stages_in_the_drop_timer(surface_tension_on):
     assert drop.timer.stages == want
     assert all(drop.timer.calls[s] == 2 for s in want)
     assert np.all(np.isfinite(drop.x))
+
+
+def test_torque_free_boundary_removes_the_surface_pressures_torque_and_nothing_else():
+    """boundary_pressure = normal_area_torque_free (fluid/terms.py): on a two-lobed drop under a
+    non-axisymmetric pressure the normal_area boundary term torques the drop; the variant's
+    torque is zero to round-off, its net force is the same, and it changes only the surface
+    particles' gradient, by a rigid rotation field about their centroid (alpha x (r - r_s))."""
+    from levdrop.fluid.terms import pressure_gradients
+
+    a, l0 = 1.0e-3, 1.0e-3 / 6
+    x, u = initial_particles((0, 0, 0), a, l0, lattice="ring_shells", deformation_l2=-0.2, deformation_m2=0.1)
+    r = x - x.mean(axis=0)
+    # a pressure with an m = 1 twist about z (sin(phi) varying with z): a torque about every axis
+    pressure = 100.0 + 4.0e4 * r[:, 0] * r[:, 2] / a + 3.0e7 * r[:, 0] * r[:, 1]
+    grads = {}
+    for name in ("normal_area", "normal_area_torque_free"):
+        params = MPSParameters(
+            density=1260.0,
+            surface_tension=0.0634,
+            kinematic_viscosity=2e-5,
+            particle_spacing=l0,
+            boundary_pressure=name,
+        )
+        drop = MPSDrop(params, x, u)
+        geo = drop.geometry()
+        grads[name] = pressure_gradients["conservative"](drop, geo, pressure, None)
+    plain, free = grads["normal_area"], grads["normal_area_torque_free"]
+    scale = np.abs(np.cross(r, plain)).sum()
+    assert np.linalg.norm(np.cross(r, plain).sum(axis=0)) > 1e-3 * scale  # the lattice's torque
+    assert np.linalg.norm(np.cross(r, free).sum(axis=0)) < 1e-12 * scale
+    change = free - plain
+    inner = ~geo.surface
+    assert np.all(change[inner] == 0.0)
+    assert np.linalg.norm(change.sum(axis=0)) < 1e-12 * np.abs(plain).sum()  # the net force is kept
+    # a rigid rotation field about the surface centroid: orthogonal to r - r_s
+    rs = r[geo.surface_index] - r[geo.surface_index].mean(axis=0)
+    assert (
+        np.abs(np.einsum("ij,ij->i", change[geo.surface_index], rs)).max() < 1e-9 * np.abs(change).max() * a
+    )
+
+
+def test_torque_free_boundary_is_refused_with_an_external_pressure():
+    raw_scene = Path(__file__).resolve().parents[1] / "data" / "scenes" / "article_a1p0.yaml"
+    with pytest.raises(SceneError, match="^numerics.mps.boundary_pressure"):
+        load_scene(raw_scene, {"numerics.mps.boundary_pressure": "normal_area_torque_free"})

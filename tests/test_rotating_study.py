@@ -59,15 +59,15 @@ def test_judgement_of_a_series_at_the_theorys_equilibrium():
 
 
 def test_a_short_run_of_the_study_scene(tmp_path):
-    # a/4 (~250 particles), 1 ms: the run is finite, L is conserved (the pair forces and the
-    # symplectic update conserve it; the surface particles' boundary-pressure term along the
-    # fitted normal is not a pair force: measured 6e-6 of L here, <= 2e-5 over the study's 25 ms
-    # runs; bound 1e-4, the issue's is 5e-3 per run), the drop stays near its
+    # a/4 (~250 particles), 1 ms: the run is finite, L is conserved to round-off (the scene's
+    # torque-free boundary pressure, the central pair forces and the symplectic update; with the
+    # plain normal_area it was 6e-6 here; the series keeps 10 digits: bound 1e-9, the issue's is
+    # 5e-3 per run), the drop stays near its
     # start (Sigma settles within 5 % of Sigma0 in 1 ms: it cannot move far in a sixth of the
     # rotating l = 2 period)
     row = rs.run_point(0.2, 4, tmp_path / "run", end_time=1.0e-3)
     assert row["finite"] and row["steps"] > 0
-    assert row["L_drift"] < 1e-4
+    assert row["L_drift"] < 1e-9
     assert row["bond_settled"] == pytest.approx(0.2, rel=0.05)
     assert (tmp_path / "run" / "metrics.json").exists()
 
@@ -121,9 +121,10 @@ def test_spin_splits_the_two_lobed_mode_as_the_coriolis_force_says(lobe_runs):
     # + omega0^2)) (Ritz model, lab frame): a test of the Coriolis dynamics of the MPS drop, where
     # its shape is still right.  Bounds: the a/6 l = 2 frequency error (2 %, above) plus the
     # model's own O(Sigma^2) shape corrections, 3 %.  Measured: +1.08 / +1.50 %, splitting
-    # +1.34 %, L drift 0.043 % (a/12, 30 ms: +0.98 / +1.29 %; paper/rotating.md section 14)
+    # +1.34 %, L drift 0 to the series' 10 digits (a/12, 30 ms: +0.98 / +1.29 %; paper/rotating.md
+    # section 14)
     r = lobe_runs[0.05]
     assert abs(r["frequency_error_retrograde"]) < 0.03
     assert abs(r["frequency_error_prograde"]) < 0.03
     assert abs(r["splitting_error"]) < 0.03
-    assert r["L_drift"] < 5e-3  # the issue's 0.5 % per run
+    assert r["L_drift"] < 1e-9  # torque-free boundary pressure: round-off (the issue asks 0.5 %)

@@ -298,11 +298,12 @@ def test_spinning_drop_beyond_the_two_lobed_bifurcation(tmp_path):
     study starts its points, at the equilibrium of Sigma = 0.33 (406 rad/s, 65 rev/s, rim speed
     0.45 m/s), just above the two-lobed bifurcation (0.3135), seeded with a 3 % two-lobed shape,
     20 ms at a/6.  There the lobes grow only secularly (~8 1/s at 20 cSt, paper section 8): in 20
-    ms the drop stays one, spinning drop.  Expected: L conserved within the issue's 0.5 % (no
-    torque), finite, flattened (H > 1.2; the theory's H_moments 1.47, the MPS drop is rounder,
+    ms the drop stays one, spinning drop.  Expected: L conserved to round-off (the study scene's
+    torque-free boundary pressure; the issue asks 0.5 %, the plain normal_area lost 2.3 % here),
+    finite, flattened (H > 1.2; the theory's H_moments 1.47, the MPS drop is rounder,
     section 13), one connected drop within 1.5 equatorial radii.  (Spun up from a sphere at
     Sigma0 = 0.55 instead, the violent first oscillation, H 1.0 -> 1.8, costs 1.5 % of L at a/6
-    and 0.76 % at a/8: section 13.)"""
+    and 0.76 % at a/8 with the plain normal_area boundary pressure: section 15.)"""
     from levdrop.validation import rotating_study as rs
 
     keys = {"drop.initial.deformation_m2": 0.03, "drop.material.kinematic_viscosity": 2.0e-5}
@@ -310,6 +311,6 @@ def test_spinning_drop_beyond_the_two_lobed_bifurcation(tmp_path):
     ts = pd.read_csv(tmp_path / "spin" / "timeseries.csv")
     keep(ts)
     m = json.loads((tmp_path / "spin" / "metrics.json").read_text())
-    assert row["L_drift"] < 5e-3
+    assert row["L_drift"] < 1e-9
     assert m["finite"] and ts["H"].iloc[-1] > 1.2
     assert m["max_radius_max"] < 1.5 * 1.2 * A  # the equator of the settled shape is ~1.2 a

@@ -30,5 +30,8 @@ effects: [surface_tension, viscosity]
 numerics:
   mps:
     particle_spacing: null
+    # a free drop: the surface pressure's net torque is a discretisation error, removed (fluid/
+    # terms.py; a two-lobed drop keeps its L to 1e-5 instead of losing 2 % in 20 ms at a/6)
+    boundary_pressure: normal_area_torque_free
   end_time: 0.025
   snapshot_interval: 5.0e-3

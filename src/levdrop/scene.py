@@ -682,6 +682,21 @@ def _check_physics(s: Scene) -> None:
     if "reynolds_shear" in s.effects and "rotation_field" not in s.effects:
         raise SceneError("effects", "reynolds_shear is computed from the f2 field: list rotation_field too")
     _check_effects_do_something(s)
+    _check_torque_free_boundary(s)
+
+
+def _check_torque_free_boundary(s: Scene) -> None:
+    """The torque-free boundary pressure (fluid/terms.py) removes every torque of the surface
+    pressure, so it is for a free drop: a radiation or prescribed pressure may torque it."""
+    if s.numerics.mps.boundary_pressure != "normal_area_torque_free":
+        return
+    external = [e for e in ("radiation_pressure", "prescribed_traction") if e in s.effects]
+    if external:
+        raise SceneError(
+            "numerics.mps.boundary_pressure",
+            f"normal_area_torque_free is for a free drop, but effects lists {', '.join(external)} (a "
+            "pressure that may torque the drop); use normal_area",
+        )
 
 
 def _check_effects_do_something(s: Scene) -> None:

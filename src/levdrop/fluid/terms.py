@@ -105,6 +105,34 @@ def normal_area_boundary(
     return _normal_boundary_gradient(drop, geo, pressure, beta, p_ref)
 
 
+@boundary_pressures.register("normal_area_torque_free")
+def torque_free_boundary(
+    drop: MPSDrop, geo: ParticleGeometry, pressure: np.ndarray, areas: np.ndarray | None
+) -> np.ndarray:
+    """``normal_area`` with the net torque of the pressure force about the centroid removed, for a
+    FREE drop (the scene refuses it with a radiation or prescribed pressure, which may torque the
+    drop).  The pair part of the conservative gradient is central and torque-free; the boundary
+    term, a force along each surface particle's fitted normal, is not: on a non-axisymmetric drop
+    its torque is the discrete error of a force that is internal in the continuum (surface
+    tension and the liquid's own pressure exert no net torque on a free drop).  Measured on a
+    two-lobed drop spinning at Sigma = 0.33 (a/6): it was the whole of dL/dt (to 2-6 %), 2.3 % of
+    L in 20 ms (paper/rotating.md section 15).  The torque T is removed by the rigid-rotation
+    field alpha x (r - r_s) on the surface particles about their own centroid r_s, alpha =
+    -I_s^-1 T (I_s their inertia tensor about r_s): it sums to no force, so the net force of the
+    surface pressure is kept, and it is the smallest such change that cancels T."""
+    grad = normal_area_boundary(drop, geo, pressure, areas)
+    sidx = geo.surface_index
+    if len(sidx) < 4:
+        return grad
+    r = drop.x - drop.x.mean(axis=0)
+    torque = np.cross(r, grad).sum(axis=0)  # of the gradient; the force is -(m/rho) grad
+    rs = r[sidx] - r[sidx].mean(axis=0)
+    inertia = np.einsum("ij,ij->", rs, rs) * np.eye(3) - rs.T @ rs
+    alpha = -np.linalg.solve(inertia, torque)
+    grad[sidx] += np.cross(alpha, rs)
+    return grad
+
+
 @boundary_pressures.register("normal")
 def normal_boundary(
     drop: MPSDrop, geo: ParticleGeometry, pressure: np.ndarray, areas: np.ndarray | None

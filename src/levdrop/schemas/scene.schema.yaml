@@ -169,7 +169,9 @@ properties:
           # the surface particles' boundary pressure term: along the fitted normal with the
           # true surface area (a pressure P = G z pushes with -G V), along the normal only,
           # or along the deficiency vector (the plain difference form: 0.9 of the force)
-          boundary_pressure: {enum: [normal_area, normal, deficiency], default: normal_area}
+          # normal_area_torque_free: normal_area with the boundary term's net torque removed, for a
+          # free drop (no radiation or prescribed pressure): a lobed spinning drop then keeps its L
+          boundary_pressure: {enum: [normal_area, normal_area_torque_free, normal, deficiency], default: normal_area}
           # relative residual of the conjugate-gradient pressure solve
           solver_rtol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3, default: 1.0e-8}
           # preconditioner of that solve: Jacobi plus a coarse correction on 4 l0 aggregates

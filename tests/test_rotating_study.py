@@ -128,3 +128,11 @@ def test_spin_splits_the_two_lobed_mode_as_the_coriolis_force_says(lobe_runs):
     assert abs(r["frequency_error_prograde"]) < 0.03
     assert abs(r["splitting_error"]) < 0.03
     assert r["L_drift"] < 1e-9  # torque-free boundary pressure: round-off (the issue asks 0.5 %)
+
+
+def test_the_start_follows_an_overridden_drop(tmp_path):
+    # a smaller, denser drop: the start's spin is that drop's equilibrium Omega at Sigma, and the
+    # judgement uses the same drop (so a 1 ms run still reads Sigma ~ 0.2)
+    keys = {"drop.radius": 0.8e-3, "drop.material.density": 1400.0, "numerics.end_time": 1.0e-3}
+    row = rs.run_point(0.2, 4, tmp_path / "run", overrides=keys)
+    assert row["bond_settled"] == pytest.approx(0.2, rel=0.05)

@@ -12,8 +12,10 @@ compared with the theory's ``H_moments`` at that Sigma, as the relative error of
 
     python -m levdrop.validation.rotating_study --bond 0.1 0.2 --ratio 6 8 --out DIR
 
-prints the table (and writes DIR/rotating_study.csv); a/12 points cost ~2-3 min each at
-dt = 0.5 of the capillary limit on 2 cores (paper/rotating.md section 13).
+prints the table (and writes DIR/rotating_study.csv); an a/12 point costs ~80 s (25 ms, 1 875
+steps at 0.5 of the capillary limit, 2 cores; paper/rotating.md section 13).  ``--lobes E``
+seeds the two-lobed mode (drop.initial.deformation_m2 = E) and fits its prograde and
+retrograde waves against the Ritz model of ``rotating_drop`` (section 14).
 """
 
 from __future__ import annotations
@@ -91,13 +93,14 @@ def run_point(
     bond: float, spacing_ratio: float, out_dir, end_time: float | None = None, progress=False, overrides=None
 ) -> dict:
     """Run one point of the study into ``out_dir`` (a run directory) and judge it; ``overrides``
-    (dotted scene keys, ``scene.apply_overrides``) go on top of the start's."""
+    (dotted scene keys, ``scene.apply_overrides``) go on top of the start's, which is computed
+    for the drop they describe (a changed radius, density or surface tension moves the start)."""
     from ..fluid.run import run_scene
 
-    base = load_scene(SCENE)
-    d = base.drop
+    overrides = dict(overrides or {})
+    d = load_scene(SCENE, overrides).drop
     keys = start_overrides(bond, spacing_ratio, d.radius, d.material.density, d.material.surface_tension)
-    keys.update(overrides or {})
+    keys.update(overrides)
     if end_time is not None:
         keys["numerics.end_time"] = end_time
     scene = load_scene(SCENE, keys)
@@ -106,16 +109,13 @@ def run_point(
     wall = time.perf_counter() - t0
     ts = pd.read_csv(Path(out_dir) / "timeseries.csv")
     row = {"bond": bond, "spacing_ratio": spacing_ratio, "particles": int(metrics["n_particles"])}
+    d = scene.drop
     row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension))
     row.update(steps=int(metrics["steps"]), wall_seconds=wall)
     if scene.drop.initial.deformation_m2:
         row.update(
             judge_lobes(
-                ts,
-                d.radius,
-                d.material.density,
-                d.material.surface_tension,
-                scene.drop.material.kinematic_viscosity,
+                ts, d.radius, d.material.density, d.material.surface_tension, d.material.kinematic_viscosity
             )
         )
     return row

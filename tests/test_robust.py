@@ -49,6 +49,7 @@ from robust_cases import (
 )
 
 from levdrop import limits
+from levdrop.fluid.run import COLUMNS
 from levdrop.scene import load_scene
 
 SMALL_END = 6.0e-4  # 12 MPS steps of 50 us, snapshots at steps 0, 4, 8 and 12
@@ -332,7 +333,7 @@ def test_disk_full_leaves_nothing_half_written_and_resumes_exactly(reference, tm
         assert not [p for p in out.rglob(".*") if p.name != ".levdrop.lock"]
         journal = (out / "series.journal").read_bytes()
         header = journal.index(b"\n") + 1
-        assert (len(journal) - header) % (8 * 22) == 0
+        assert (len(journal) - header) % (8 * len(COLUMNS)) == 0  # whole records only
         res = main_in_process(small_run(out, "--resume"))
         assert res.returncode == 0, res.stderr
         same_run(reference, out)

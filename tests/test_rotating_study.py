@@ -11,7 +11,7 @@ import pytest
 
 from levdrop.scene import SceneError, load_scene
 from levdrop.validation import rotating_study as rs
-from levdrop.validation.rotating_drop import equilibrium_shape
+from levdrop.validation.rotating_drop import bond_number, equilibrium_shape
 
 A, RHO, SIGMA = 1.0e-3, 1260.0, 0.0634
 
@@ -20,16 +20,12 @@ def test_start_has_the_equilibriums_spin_and_inertia():
     o = rs.start_overrides(0.2, 8, A, RHO, SIGMA)
     omega = o["drop.initial.spin"][2]
     # Sigma = rho Omega^2 a^3 / (8 sigma) back from the spin: exact up to rounding
-    assert rho_bond(omega) == pytest.approx(0.2, rel=1e-12)
+    assert bond_number(omega, A, RHO, SIGMA) == pytest.approx(0.2, rel=1e-12)
     # the spheroid's I = I_sphere / (1 + eps) is the equilibrium's (rotating_drop.spheroid_start)
     eps = o["drop.initial.deformation_l2"]
     assert 1.0 / (1.0 + eps) == pytest.approx(equilibrium_shape(0.2).inertia_ratio, rel=1e-12)
     assert o["numerics.mps.particle_spacing"] == pytest.approx(A / 8)
     load_scene(rs.SCENE, o)  # the overrides make a valid scene
-
-
-def rho_bond(omega: float) -> float:
-    return RHO * omega**2 * A**3 / (8 * SIGMA)
 
 
 @pytest.mark.parametrize("key, args", [("bond", (0.6, 8)), ("bond", (-0.1, 8)), ("spacing_ratio", (0.2, 3))])

@@ -31,6 +31,7 @@ from scipy.optimize import least_squares
 
 from ..io import write_csv
 from ..scene import SceneError, load_scene, parse_overrides
+from .measures import REV
 from .rotating_drop import (
     angular_velocity,
     bond_number,
@@ -69,7 +70,7 @@ def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: fl
     """The settled state of a run's series and its judgement against the theory."""
     t = ts["t"].to_numpy()
     last = ts[t >= t[-1] - SETTLED_FRACTION * (t[-1] - t[0])]
-    omega = float(2 * math.pi * last["omega_z"].mean())  # rev/s in the series
+    omega = float(REV * last["omega_z"].mean())  # rev/s in the series
     bond = bond_number(omega, radius, density, surface_tension)
     h = float(last["H"].mean())
     h_theory = equilibrium_shape(bond).aspect_ratio_moments
@@ -173,7 +174,7 @@ LOBE_FIT_START = 1.0e-3
 
 def judge_lobes(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, nu: float) -> dict:
     """The m = 2 mode of a seeded run against the Ritz model at the run's own mean Omega."""
-    omega = float(2 * math.pi * ts["omega_z"].mean())
+    omega = float(REV * ts["omega_z"].mean())
     bond = bond_number(omega, radius, density, surface_tension)
     theory = lobe_rates_theory(bond, radius, density, surface_tension, nu)
     keep = ts["t"].to_numpy() >= LOBE_FIT_START

@@ -179,6 +179,32 @@ def test_compressed_re_solve_matches_the_direct_dense_solve(coarse_f1_solver):
         assert solver.expansion_builds == builds  # a 2.5 mm move leaves the ball: one rebuild
 
 
+@pytest.mark.parametrize("shift", [(0.0, 0.0, 0.0), (3e-4, 0.0, 4e-4)])
+def test_local_expansion_is_the_sum_over_every_source_at_the_drop(coarse_f1_solver, shift):
+    """The compressed solve's local field (the walls' part from P_L sources inside the ball,
+    ``dpsm.LocalField``) against the sum over all wall and drop sources, at the points a
+    coupled run evaluates: a denser surface than the collocation, slightly off it.  Measured
+    ~5e-9 (paper/dpsm.md section 6); 1e-7 leaves a factor 20 for other drop positions in
+    the ball and is still 1e5 below the ~1 % discretisation error of the field."""
+    centre = np.asarray(SCENE.drop.centre) + np.asarray(shift)
+    drop = sphere_surface(centre, SCENE.drop.radius, SCENE.numerics.dpsm.drop_surface_points)
+    fld = coarse_f1_solver.solve(SCENE.drive("f1"), drop)
+    points = sphere_surface(centre + [5e-5, 0.0, 1e-4], SCENE.drop.radius, 800).points
+    assert fld.local is not None and fld.local.contains(points) and fld.local.contains(drop.points)
+    local = (fld.pressure(points), fld.velocity(points), fld.velocity_gradient(points))
+    kept, fld.local = fld.local, None  # the same field as the sum over every source
+    full = (fld.pressure(points), fld.velocity(points), fld.velocity_gradient(points))
+    fld.local = kept
+    assert max(_relative(a, b) for a, b in zip(local, full)) <= 1e-7
+    # a point set that reaches outside the ball is summed over every source, unchanged
+    far = np.vstack([points[:3], [[0.0, 0.0, 8e-3]]])
+    assert not fld.local.contains(far)
+    fld_p = fld.pressure(far)
+    fld.local = None
+    assert np.array_equal(fld_p, fld.pressure(far))
+    fld.local = kept
+
+
 def test_exact_schur_matches_direct_to_rounding(coarse_f1_solver):
     solver = coarse_f1_solver
     drop = sphere_surface(SCENE.drop.centre, SCENE.drop.radius, SCENE.numerics.dpsm.drop_surface_points)

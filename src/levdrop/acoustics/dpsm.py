@@ -33,6 +33,22 @@ Structure of the solve, so that the coupled run re-solves cheaply (the walls nev
   O(n_D n_W P + n_D^3) and never touches the wall factorisation.  When the drop's
   sources leave the expansion ball the expansion is rebuilt about a new centre.
 
+  The walls' part of the field is regular inside the ball (its sources lie behind the
+  walls), so it is also kept as a LOCAL expansion (the incoming half of the same FMM
+  scheme): P_L sources on a sphere R_L outside the ball reproduce it on a check sphere
+  R_i that encloses every drop point the ball allows (uniqueness of the interior
+  Dirichlet problem; k R_i << pi, far from an interior eigenvalue).  The empty box's
+  field gives coefficients c0 = fit_L G(check_i, W) A_W0 and the walls' reaction to
+  the drop's equivalent sources W = fit_L G(check_i, W) Z (P_L x P, once per
+  expansion), so that a re-solve needs no wall row at the drop:
+
+      M_DW Z ~= M_DL W,   M_DW A_W0 ~= M_DL c0,
+
+  and the solved field is evaluated at points inside R_i from P_L + n_D sources
+  (``DPSMField.local``) instead of n_W + n_D: a coupled interval's stresses at ~1 700
+  surface particles cost 1/5 of the sum over the walls.  Measured error against the
+  sum over every source: ~1e-9 of max |p|, |u|, |grad u| (paper/dpsm.md section 6).
+
 Methods: ``"compressed"`` (default, above), ``"schur"`` (exact Schur complement with
 the cached wall LU: the fallback when the drop is too close to a wall for the
 expansion), ``"direct"`` (assemble and factorise the whole [walls + drop] system:
@@ -50,7 +66,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
@@ -166,7 +182,9 @@ class DPSMField:
     """A solved DPSM field (implements ``field.AcousticField``).
 
     p, u and grad u anywhere are sums over all sources (eqs. 5-6), never a matrix.
-    ``strengths`` holds the wall sources first, then the drop's.
+    ``strengths`` holds the wall sources first, then the drop's.  ``local`` (a compressed
+    solve's ``LocalField``, else None): the same field inside a ball about the drop from
+    far fewer sources; a set of points that lies wholly inside it is evaluated there.
     """
 
     def __init__(
@@ -187,6 +205,7 @@ class DPSMField:
         cell_tangents: tuple[np.ndarray, np.ndarray] | None = None,
         points_per_cell: int = 1,
         timings: Mapping[str, float] | None = None,
+        local: "LocalField | None" = None,
     ):
         self.omega = float(omega)
         self.k = complex(k)
@@ -211,6 +230,15 @@ class DPSMField:
         self.warnings: list[str] = []  # resonance flags (DPSMSolver.resonance_warnings)
         if len(self.strengths) != len(self.sources):
             raise ValueError("one strength per source")
+        self.local = local
+
+    def _sources_for(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(sources, strengths) that represent the field at ``points``: the local expansion's
+        when every point lies inside its ball, else all the sources."""
+        loc = self.local
+        if loc is not None and loc.contains(points):
+            return loc.sources, loc.strengths
+        return self.sources, self.strengths
 
     @property
     def wall_strengths(self) -> np.ndarray:
@@ -229,17 +257,16 @@ class DPSMField:
         return values
 
     def pressure(self, points: np.ndarray) -> np.ndarray:
-        return self._finite(green.pressure(points, self.sources, self.strengths, self.k))
+        src, a = self._sources_for(points)
+        return self._finite(green.pressure(points, src, a, self.k))
 
     def velocity(self, points: np.ndarray) -> np.ndarray:
-        return self._finite(
-            green.velocity(points, self.sources, self.strengths, self.k, self.omega, self.rho0)
-        )
+        src, a = self._sources_for(points)
+        return self._finite(green.velocity(points, src, a, self.k, self.omega, self.rho0))
 
     def velocity_gradient(self, points: np.ndarray) -> np.ndarray:
-        return self._finite(
-            green.velocity_gradient(points, self.sources, self.strengths, self.k, self.omega, self.rho0)
-        )
+        src, a = self._sources_for(points)
+        return self._finite(green.velocity_gradient(points, src, a, self.k, self.omega, self.rho0))
 
     def normal_velocity_error(self, points_per_cell: int | None = None) -> np.ndarray:
         """u_n - V at every collocation point (walls, then drop), exact kernel.
@@ -291,6 +318,32 @@ class Compression:
     check_ratio: float = 2.5
     rcond: float = 1e-13  # relative SVD truncation of the least-squares fit
     wall_clearance: float = 1.5
+    # the local (incoming) expansion of the walls' field inside the ball (module docstring):
+    # n_local sources on local_source_ratio * R_b, fitted on 2 n_local check points on
+    # local_check_ratio * R_b.  The check sphere encloses every drop point the ball allows
+    # (sources within R_b, points one drop_source_offset outside them, ~0.25 R_b); the
+    # sources stay inside the wall clearance (1.5 check_ratio R_b = 3.75 R_b).  Measured
+    # against the sum over every source at 1 660 points on the a = 1 mm drop, at rest and
+    # moved 0.5 mm inside the ball (max error over p, u, grad u / their max; f1, f2):
+    # 192 sources, check 1.25 R_b, sources 3.5 R_b: 2e-7; 300 the same: 2e-8; 300, check
+    # 1.5 R_b: 5e-9 (the drop's u_n = 0 then holds to 6e-10 of max |u|, exact kernel).
+    n_local: int = 300
+    local_check_ratio: float = 1.5
+    local_source_ratio: float = 3.5
+
+
+@dataclass(frozen=True)
+class LocalField:
+    """A field inside the ball |x - centre| <= radius from the sources ``sources`` with
+    ``strengths`` (the local expansion of the walls' part and the drop's own sources)."""
+
+    centre: np.ndarray
+    radius: float
+    sources: np.ndarray
+    strengths: np.ndarray
+
+    def contains(self, points: np.ndarray) -> bool:
+        return _inside(np.atleast_2d(np.asarray(points, float)), self.centre, self.radius)
 
 
 @dataclass
@@ -302,6 +355,33 @@ class _Expansion:
     fit: np.ndarray  # (P, Nc) truncated-SVD pseudo-inverse of G(check, equivalent)
     Z: np.ndarray  # (n_W, P) = M_WW^{-1} M_WE
     rank: int
+    local_radius: float  # the local expansion holds for points within this of the centre
+    local_sources: np.ndarray  # (P_L, 3)
+    local_check: np.ndarray  # (2 P_L, 3)
+    local_fit: np.ndarray  # (P_L, 2 P_L) pseudo-inverse of G(local_check, local_sources)
+    W: np.ndarray  # (P_L, P): local coefficients of the walls' reaction to each equivalent source
+
+    incident: dict = field(default_factory=dict)  # face velocities -> local coefficients of A_W0
+
+    def incident_coefficients(self, velocities, wall_sources: np.ndarray, A0: np.ndarray, k) -> np.ndarray:
+        """Local coefficients (P_L,) of the empty box's field A0 (a function of the face
+        ``velocities`` alone: computed once per drive and expansion)."""
+        key = tuple(sorted(velocities.items()))
+        if key not in self.incident:
+            self.incident[key] = self.local_fit @ green.pressure(self.local_check, wall_sources, A0, k)
+        return self.incident[key]
+
+
+def _pseudo_inverse(G: np.ndarray, rcond: float) -> tuple[np.ndarray, int]:
+    """Truncated-SVD pseudo-inverse of G (singular values below rcond times the largest
+    dropped) and its rank: the least-squares fit of equivalent sources to check values."""
+    U, s, Vh = np.linalg.svd(G, full_matrices=False)
+    rank = int(np.sum(s > rcond * s[0]))
+    return (Vh[:rank].conj().T / s[:rank]) @ U[:, :rank].conj().T, rank
+
+
+def _inside(points: np.ndarray, centre: np.ndarray, radius: float) -> bool:
+    return bool(np.all(np.sum((points - centre) ** 2, axis=1) <= radius * radius))
 
 
 # ---------------------------------------------------------------------------- solver
@@ -343,6 +423,7 @@ class DPSMSolver:
         self.expansion_builds = 0
         self.timings: dict[str, float] = {}
         self._unit: dict[str, tuple[np.ndarray, float]] = {}
+        self._face_velocities: dict[Drive, dict[str, complex]] = {}
         self._expansion: _Expansion | None = None
         self._factorise_walls()
 
@@ -415,10 +496,13 @@ class DPSMSolver:
             raise ValueError(
                 f"drive {drive.name!r} is at {drive.frequency:g} Hz but this solver at {self.frequency:g} Hz"
             )
-        out = {}
-        for fd in drive.faces:
-            out[fd.face] = face_scale(self.unit_response(fd.face)[2], self.box, fd)
-        return out
+        # cached per drive (a frozen scene object): the empty box's mode coefficient of a face
+        # costs a field evaluation, and a coupled run asks for the same drive every interval
+        if drive not in self._face_velocities:
+            self._face_velocities[drive] = {
+                fd.face: face_scale(self.unit_response(fd.face)[2], self.box, fd) for fd in drive.faces
+            }
+        return dict(self._face_velocities[drive])
 
     def _empty(self, velocities: Mapping[str, complex]) -> tuple[np.ndarray, np.ndarray]:
         A = np.zeros(self.n_wall, complex)
@@ -429,7 +513,7 @@ class DPSMSolver:
         return A, V
 
     def _field(
-        self, strengths, drop_sources, velocities, prescribed, drop, method, conds, timings=None
+        self, strengths, drop_sources, velocities, prescribed, drop, method, conds, timings=None, local=None
     ) -> DPSMField:
         colloc = self.wall if drop is None else SurfacePoints.concatenate([self.wall, drop])
         tu, tv = self.wall_tangents
@@ -453,6 +537,7 @@ class DPSMSolver:
             timings=timings,
             cell_tangents=(tu, tv),
             points_per_cell=self.points_per_cell,
+            local=local,
         )
 
     # ----------------------------------------------------------------- solve
@@ -538,39 +623,58 @@ class DPSMSolver:
                 )
         return out
 
-    def _drop_blocks(self, drop: SurfacePoints, drop_sources: np.ndarray):
-        M_DW = green.normal_velocity_matrix(
+    def _drop_wall_rows(self, drop: SurfacePoints) -> np.ndarray:
+        """M_DW: the normal velocity at the drop's points of each wall source."""
+        return green.normal_velocity_matrix(
             drop.points, drop.normals, self.wall_sources, self.k, self.omega, self.rho0
         )
-        M_DD = green.normal_velocity_matrix(
-            drop.points, drop.normals, drop_sources, self.k, self.omega, self.rho0
-        )
-        return M_DW, M_DD
 
     def _solve_schur(self, velocities, A0, V_W, drop, drop_sources, exp: _Expansion | None) -> DPSMField:
         t0 = time.perf_counter()
-        M_DW, M_DD = self._drop_blocks(drop, drop_sources)
+        M_DD = green.normal_velocity_matrix(
+            drop.points, drop.normals, drop_sources, self.k, self.omega, self.rho0
+        )
+        local = None
         if exp is None:
             # exact: X = M_WW^{-1} M_WD through the cached LU (8 n_W^2 n_D flops)
+            M_DW = self._drop_wall_rows(drop)
             M_WD = self._wall_rows(drop_sources)
             X = _lu_solve(self._wall_lu, M_WD)
             del M_WD
             S = M_DD - M_DW @ X
-            wall_reaction = X
+            rhs = -(M_DW @ A0)  # minus the incident normal velocity on the drop
             method = "schur"
         else:
             # compressed: M_WW^{-1} M_WD ~= Z Q  (Q: P x n_D equivalent strengths)
             Q = exp.fit @ green.pressure_matrix(exp.check, drop_sources, self.k)
-            S = M_DD - (M_DW @ exp.Z) @ Q
-            wall_reaction = None
+            if _inside(drop.points, exp.centre, exp.local_radius):
+                # the walls' field at the drop from the local expansion (module docstring)
+                M_DL = green.normal_velocity_matrix(
+                    drop.points, drop.normals, exp.local_sources, self.k, self.omega, self.rho0
+                )
+                c0 = exp.incident_coefficients(velocities, self.wall_sources, A0, self.k)
+                S = M_DD - (M_DL @ exp.W) @ Q
+                rhs = -(M_DL @ c0)
+            else:  # a drop point outside the local ball: the wall rows themselves
+                M_DW = self._drop_wall_rows(drop)
+                S = M_DD - (M_DW @ exp.Z) @ Q
+                rhs = -(M_DW @ A0)
+                c0 = None
             method = "compressed"
-        rhs = -(M_DW @ A0)  # minus the incident normal velocity on the drop
         fact = _equilibrated_lu(np.asfortranarray(S))
         A_D = _lu_solve(fact, rhs)
-        if wall_reaction is not None:
-            A_W = A0 - wall_reaction @ A_D
+        if exp is None:
+            A_W = A0 - X @ A_D
         else:
-            A_W = A0 - exp.Z @ (Q @ A_D)
+            QA = Q @ A_D
+            A_W = A0 - exp.Z @ QA
+            if c0 is not None:
+                local = LocalField(
+                    exp.centre,
+                    exp.local_radius,
+                    np.ascontiguousarray(np.concatenate([exp.local_sources, drop_sources])),
+                    np.ascontiguousarray(np.concatenate([c0 - exp.W @ QA, A_D])),
+                )
         t1 = time.perf_counter()
         prescribed = np.concatenate([V_W, np.zeros(len(drop), complex)])
         return self._field(
@@ -582,6 +686,7 @@ class DPSMSolver:
             method,
             {"drop": fact[3]},
             {"drop_solve": t1 - t0},
+            local,
         )
 
     def _solve_direct(self, velocities, V_W, drop, drop_sources) -> DPSMField:
@@ -647,13 +752,18 @@ class DPSMSolver:
         P = c.n_equivalent
         equivalent = centre + c.equivalent_ratio * R_b * fibonacci_sphere(P)
         check = centre + R_c * fibonacci_sphere(2 * P)
-        G = green.pressure_matrix(check, equivalent, self.k)
-        U, s, Vh = np.linalg.svd(G, full_matrices=False)
-        rank = int(np.sum(s > c.rcond * s[0]))
-        fit = (Vh[:rank].conj().T / s[:rank]) @ U[:, :rank].conj().T
+        fit, rank = _pseudo_inverse(green.pressure_matrix(check, equivalent, self.k), c.rcond)
         M_WE = self._wall_rows(equivalent)
         Z = np.ascontiguousarray(_lu_solve(self._wall_lu, M_WE))
-        self._expansion = _Expansion(centre, R_b, equivalent, check, fit, Z, rank)
+        # the local expansion of the walls' field (module docstring)
+        R_i = c.local_check_ratio * R_b
+        local_sources = centre + c.local_source_ratio * R_b * fibonacci_sphere(c.n_local)
+        local_check = centre + R_i * fibonacci_sphere(2 * c.n_local)
+        local_fit = _pseudo_inverse(green.pressure_matrix(local_check, local_sources, self.k), c.rcond)[0]
+        W = local_fit @ (green.pressure_matrix(local_check, self.wall_sources, self.k) @ Z)
+        self._expansion = _Expansion(
+            centre, R_b, equivalent, check, fit, Z, rank, R_i, local_sources, local_check, local_fit, W
+        )
         self.expansion_builds += 1
         self.timings["expansion_build"] = time.perf_counter() - t0
         return self._expansion

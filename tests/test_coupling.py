@@ -116,6 +116,20 @@ def test_farthest_point_subset_deterministic_and_spread():
     assert np.array_equal(farthest_point_subset(pts[:50], 100), np.arange(50))
 
 
+def test_farthest_point_subset_is_the_greedy_numpy_loop():
+    """The compiled loop picks exactly the points of the plain numpy statement of the greedy
+    rule (the subset the coupled runs used before it, so their numbers do not move), on a
+    jittered sphere with ties broken by the first index."""
+    rng = np.random.default_rng(3)
+    pts = fibonacci_sphere(1660) * (1.0 + 0.01 * rng.standard_normal((1660, 1)))
+    chosen = [int(np.argmin(pts[:, 2]))]
+    dist = np.sum((pts - pts[chosen[0]]) ** 2, axis=1)
+    for _ in range(1, 288):
+        chosen.append(int(np.argmax(dist)))
+        dist = np.minimum(dist, np.sum((pts - pts[chosen[-1]]) ** 2, axis=1))
+    assert np.array_equal(farthest_point_subset(pts, 288), np.sort(chosen))
+
+
 def _spheroid(a, c_over_a, n=600):
     u = fibonacci_sphere(n)
     axes = np.array([a, a, c_over_a * a])

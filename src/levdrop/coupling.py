@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from .acoustics.drop import DropAcoustics, SurfaceStresses
@@ -55,18 +56,42 @@ def farthest_point_subset(points: np.ndarray, n: int) -> np.ndarray:
     the point farthest from those already chosen: the chosen set covers the surface
     with a near-uniform spacing whatever the particle arrangement.  n >= len: all.
     """
-    points = np.asarray(points, float)
+    points = np.ascontiguousarray(points, dtype=float)
     m = len(points)
     if n >= m:
         return np.arange(m)
+    return np.sort(_farthest_points(points, int(n), int(np.argmin(points[:, 2]))))
+
+
+@njit(cache=True)
+def _farthest_points(points, n, first):
+    """The greedy loop of ``farthest_point_subset`` (n passes over the points; a numpy pass
+    per chosen point cost ~20 ms of a coupling interval at 1 660 surface particles).  The
+    squared distance is summed x, y, z in that order and the first maximum wins, as numpy's
+    sum over three components and argmax do: the same subset."""
+    m = points.shape[0]
     chosen = np.empty(n, dtype=np.int64)
-    chosen[0] = int(np.argmin(points[:, 2]))
-    dist = np.sum((points - points[chosen[0]]) ** 2, axis=1)
+    dist = np.empty(m)
+    chosen[0] = first
+    for k in range(m):
+        dx = points[k, 0] - points[first, 0]
+        dy = points[k, 1] - points[first, 1]
+        dz = points[k, 2] - points[first, 2]
+        dist[k] = dx * dx + dy * dy + dz * dz
     for i in range(1, n):
-        j = int(np.argmax(dist))
+        j = 0
+        for k in range(1, m):
+            if dist[k] > dist[j]:
+                j = k
         chosen[i] = j
-        dist = np.minimum(dist, np.sum((points - points[j]) ** 2, axis=1))
-    return np.sort(chosen)
+        for k in range(m):
+            dx = points[k, 0] - points[j, 0]
+            dy = points[k, 1] - points[j, 1]
+            dz = points[k, 2] - points[j, 2]
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 < dist[k]:
+                dist[k] = d2
+    return chosen
 
 
 def _source_clearance(surface: SurfacePoints, subset: np.ndarray, offset: np.ndarray):

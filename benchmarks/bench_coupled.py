@@ -10,7 +10,9 @@ Each row runs the article's a = 1.0 mm scene (data/scenes/article_a1p0.yaml) for
 ``--intervals`` coupling intervals of 0.2 ms at MPS spacing a/ratio, in a fresh output
 directory, after a one-interval warm-up run (numba compilation, wall factorisation: the
 walls column is then the cached solvers' ~0 s), and reads the split that ``coupling.run_coupled``
-records in metrics.json.
+records in metrics.json.  "builds": the expansion builds of the row's run (once per drive and
+ball; the warm-up's ball is kept by the cached solvers when the drop stays inside it), a fixed
+cost reported apart from the per-interval re-solve.
 ``--schemes``: the surface-tension schemes (numerics.mps.surface_tension_scheme) to run,
 alternating at each ratio; the last column extrapolates the article's 50 ms run from the
 measured intervals (250 intervals; the walls' factorisation once).  ``--set``: further scene
@@ -45,7 +47,8 @@ def main() -> None:
     print(f"numba threads: {numba.get_num_threads()}   load average: {os.getloadavg()[0]:.1f}")
     extra = {k: yaml.safe_load(v) for k, v in (kv.split("=", 1) for kv in args.set)}
     print(
-        f"{'a/l0':>5} {'scheme':>13} {'N':>6} {'Ns':>5} {'sub':>4} {'walls (s)':>9} {'dpsm (s)':>9} "
+        f"{'a/l0':>5} {'scheme':>13} {'N':>6} {'Ns':>5} {'sub':>4} {'walls (s)':>9} {'builds (s)':>10} "
+        f"{'dpsm (s)':>9} "
         f"{'stress (s)':>10} {'mps (s)':>8} {'total (s)':>9} {'dpsm %':>7} {'mps %':>6} {'50 ms (s)':>9}"
     )
     # compile the numba kernels and factorise the walls once, outside the table
@@ -79,10 +82,13 @@ def main() -> None:
             per = c["per_interval_seconds"]
             tot = sum(per.values())
             ns = m["acoustic_history"][-1]["n_surface"]
-            full = c["wall_factorisation_seconds"] + 0.05 / interval * tot
+            # the 50 ms run: the fixed costs once (walls, the expansion builds measured here: a
+            # drop that leaves its ball in 50 ms costs one more build each), the rest per interval
+            full = c["wall_factorisation_seconds"] + c["expansion_build_seconds"] + 0.05 / interval * tot
             print(
                 f"{ratio:>5g} {scheme:>13} {m['n_particles']:>6} {ns:>5} {m['time_step']['substeps']:>4} "
-                f"{c['wall_factorisation_seconds']:>9.2f} {per['dpsm_resolve']:>9.3f} "
+                f"{c['wall_factorisation_seconds']:>9.2f} {c['expansion_build_seconds']:>10.2f} "
+                f"{per['dpsm_resolve']:>9.3f} "
                 f"{per['stresses']:>10.3f} "
                 f"{per['mps_substeps']:>8.3f} {tot:>9.3f} {100 * per['dpsm_resolve'] / tot:>6.0f}% "
                 f"{100 * per['mps_substeps'] / tot:>5.0f}% {full:>9.0f}",

@@ -13,7 +13,19 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "src" / "levdrop"
-BASE = {"scene", "errors", "io", "timing", "geometry", "metrics", "export", "rundir", "schemas", "__init__"}
+BASE = {
+    "scene",
+    "errors",
+    "io",
+    "timing",
+    "threads",
+    "geometry",
+    "metrics",
+    "export",
+    "rundir",
+    "schemas",
+    "__init__",
+}
 # layer of each top-level part -> the parts it must never import (ARCHITECTURE.md)
 NEVER = {
     "base": {"acoustics", "fluid", "coupling", "validation", "figures", "pipeline", "commands", "cli"},

@@ -265,6 +265,10 @@ def run_coupled(scene: Scene, out_dir, resume: bool = False, progress: bool = Tr
         )
         stress = sum(v["seconds"] for k, v in stages.items() if k in ("radiation_pressure", "reynolds_shear"))
         mps = max(wall - walls - resolve - stress, 0.0)
+        # the expansion builds (once per ball, inside the first re-solve) are a fixed cost like
+        # the walls': reported apart so that the per-interval re-solve is the recurring cost
+        builds = provider.acoustics.expansion_build_seconds
+        resolve -= builds
         per = (lambda x: x / n_coupling) if n_coupling else (lambda x: math.nan)
         metrics["stages"] = {**stages, **metrics.get("stages", {})}
         metrics["coupling"] = {
@@ -272,6 +276,7 @@ def run_coupled(scene: Scene, out_dir, resume: bool = False, progress: bool = Tr
             "n_coupling": n_coupling,
             "drives": provider.acoustics.needed_drives,
             "wall_factorisation_seconds": walls,
+            "expansion_build_seconds": builds,
             "per_interval_seconds": {
                 "dpsm_resolve": per(resolve),
                 "stresses": per(stress),

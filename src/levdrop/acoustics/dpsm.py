@@ -63,6 +63,7 @@ setting to change instead of returning a field that has lost all its digits.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 import warnings
@@ -75,6 +76,7 @@ from scipy.linalg import lapack
 
 from ..geometry import SurfacePoints, box_surface, face_axis_sign, fibonacci_sphere, sphere_surface
 from ..scene import FACES, Box, DPSMNumerics, Drive, Medium, Scene, SceneError
+from ..threads import serial_blas
 from . import green
 from .field import face_scale, mode_coefficient
 
@@ -391,7 +393,7 @@ class DPSMSolver:
     Parameters are the scene's objects: ``box`` (geometry), ``medium`` (k, rho0),
     ``frequency`` (Hz) and ``dpsm_numerics`` (wall_source_spacing, wall_source_offset,
     drop_source_offset).  Counters ``wall_factorisations`` and ``expansion_builds`` show
-    what a re-solve re-used.
+    what a re-solve re-used (``expansion_build_seconds``: the builds' summed wall time).
     """
 
     def __init__(
@@ -421,6 +423,7 @@ class DPSMSolver:
         self.wall_tangents = wall_cell_tangents(box, self.wall, dpsm_numerics.wall_source_spacing)
         self.wall_factorisations = 0
         self.expansion_builds = 0
+        self.expansion_build_seconds = 0.0  # summed over every build (a run reports it apart)
         self.timings: dict[str, float] = {}
         self._unit: dict[str, tuple[np.ndarray, float]] = {}
         self._face_velocities: dict[Drive, dict[str, complex]] = {}
@@ -630,6 +633,12 @@ class DPSMSolver:
         )
 
     def _solve_schur(self, velocities, A0, V_W, drop, drop_sources, exp: _Expansion | None) -> DPSMField:
+        # the compressed re-solve is small dense work (a few hundred rows): on this thread's
+        # BLAS (``levdrop.threads``); the exact Schur complement's n_W-row solves keep the threads
+        with serial_blas() if exp is not None else contextlib.nullcontext():
+            return self._schur(velocities, A0, V_W, drop, drop_sources, exp)
+
+    def _schur(self, velocities, A0, V_W, drop, drop_sources, exp: _Expansion | None) -> DPSMField:
         t0 = time.perf_counter()
         M_DD = green.normal_velocity_matrix(
             drop.points, drop.normals, drop_sources, self.k, self.omega, self.rho0
@@ -766,6 +775,7 @@ class DPSMSolver:
         )
         self.expansion_builds += 1
         self.timings["expansion_build"] = time.perf_counter() - t0
+        self.expansion_build_seconds += self.timings["expansion_build"]
         return self._expansion
 
 

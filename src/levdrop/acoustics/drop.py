@@ -46,6 +46,9 @@ class DropAcoustics:
         self.scene = scene
         self.timer = timer or StageTimer()
         self._solvers: dict[str, DPSMSolver] = {}
+        # wall time of the expansion builds inside this object's solves (``DPSMSolver``): a
+        # fixed cost of a run, like the walls', not a per-solve one
+        self.expansion_build_seconds = 0.0
 
     @property
     def needed_drives(self) -> list[str]:
@@ -75,8 +78,11 @@ class DropAcoustics:
         ``source_offset`` scalar or one per point (default numerics.dpsm.drop_source_offset)."""
         solver = self.solver(name)
         offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
+        before = solver.expansion_build_seconds
         with self.timer.stage(f"dpsm_drop_{name}"):
-            return solver.solve(self.scene.drive(name), drop=surface, drop_source_offset=offset)
+            fld = solver.solve(self.scene.drive(name), drop=surface, drop_source_offset=offset)
+        self.expansion_build_seconds += solver.expansion_build_seconds - before
+        return fld
 
     def initial_surface(self) -> SurfacePoints:
         return scene_drop_surface(self.scene)

@@ -35,8 +35,6 @@ save.  Jacobi + coarse: ~8 / ~30 ms.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
-
 import numpy as np
 import scipy.sparse as sp
 from numba import njit, prange
@@ -155,52 +153,6 @@ def _prolong_add(z, yc, agg):
         if agg[i] >= 0:
             z[i] += yc[agg[i]]
     return z
-
-
-def _openblas_local_threads():
-    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (OpenBLAS >= 0.3.27: a
-    thread count for the calling thread only, returns the previous one), or None."""
-    import ctypes
-    import glob
-    import os
-
-    libdir = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
-    for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
-        try:
-            lib = ctypes.CDLL(path)  # already loaded by numpy: the same handle
-        except OSError:
-            continue
-        fn = getattr(lib, "openblas_set_num_threads_local", None)
-        if fn is not None:
-            fn.restype = ctypes.c_int
-            fn.argtypes = [ctypes.c_int]
-            return fn
-    return None
-
-
-_SET_LOCAL_THREADS = _openblas_local_threads()
-
-
-@contextmanager
-def serial_blas():
-    """Run numpy's vector BLAS (dot, norm) on the calling thread only, inside the block.
-
-    scipy's CG calls np.dot and np.linalg.norm on vectors of the PPE size; OpenBLAS
-    splits a dot product over its threads above 10 000 elements (interface/dot.c), i.e.
-    from N ~ 15 000 particles on.  A dot product of 30 000 numbers takes ~10 us; waking
-    threads costs more than that, and on a machine loaded by other jobs a parallel
-    call waits for a descheduled thread: measured at N = 28 700 with the machine
-    loaded, 655 ms per step with OpenBLAS threads against 125 ms without.  No effect
-    where the symbol is missing (another BLAS): then nothing changes."""
-    fn = _SET_LOCAL_THREADS
-    if fn is None:
-        yield
-        return
-    prev = fn(1)
-    try:
-        yield
-    finally:
-        fn(prev)
 
 
 @njit(cache=True, parallel=True)

@@ -37,12 +37,13 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import cg
 
 from ..geometry import SurfacePoints
+from ..threads import serial_blas
 from ..timing import StageTimer
 from . import operators as ops
 from .capillary import surface_tension_schemes, viscous_substeps
 from .curvature import curvature_forms
 from .neighbours import NeighbourList, NeighbourSearch, neighbour_list
-from .ppe import ppe_preconditioners, serial_blas
+from .ppe import ppe_preconditioners
 from .surface import detect_surface, outward_normals, surface_detections
 from .surface_mesh import spread_surface_forces, star_triangulation, vertex_areas_and_volume
 from .terms import boundary_pressures, pressure_gradients, viscosity_operators
@@ -493,7 +494,7 @@ class MPSDrop:
         def cb(_):
             count[0] += 1
 
-        with serial_blas():  # scipy's CG: vector BLAS on this thread (``ppe.serial_blas``)
+        with serial_blas():  # scipy's CG: vector BLAS on this thread (``levdrop.threads``)
             sol, status = cg(
                 A, bi, x0=x0, rtol=rtol, atol=0.0, maxiter=p.solver_maxiter, M=system.M, callback=cb
             )

@@ -1,0 +1,62 @@
+"""How many threads the numerical libraries use, where a block of work needs it otherwise.
+
+OpenBLAS (numpy's and scipy's BLAS and LAPACK) splits even small dense work over its threads,
+and its idle threads spin after each call; beside numba's threads (``fluid``, ``acoustics.green``)
+that costs more than it saves.  ``serial_blas`` runs a block's BLAS on the calling thread.
+(numba's own OpenMP threads are made to sleep rather than spin by ``levdrop/__init__``.)
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import numpy as np
+
+
+def _openblas_local_threads():
+    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (OpenBLAS >= 0.3.27: a
+    thread count for the calling thread only, returns the previous one), or None."""
+    import ctypes
+    import glob
+    import os
+
+    libdir = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
+    for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
+        try:
+            lib = ctypes.CDLL(path)  # already loaded by numpy: the same handle
+        except OSError:
+            continue
+        fn = getattr(lib, "openblas_set_num_threads_local", None)
+        if fn is not None:
+            fn.restype = ctypes.c_int
+            fn.argtypes = [ctypes.c_int]
+            return fn
+    return None
+
+
+_SET_LOCAL_THREADS = _openblas_local_threads()
+
+
+@contextmanager
+def serial_blas():
+    """Run numpy's BLAS and LAPACK on the calling thread only, inside the block.
+
+    The PPE: scipy's CG calls np.dot and np.linalg.norm on vectors of the PPE size; OpenBLAS
+    splits a dot product over its threads above 10 000 elements (interface/dot.c), i.e.
+    from N ~ 15 000 particles on.  A dot product of 30 000 numbers takes ~10 us; waking
+    threads costs more than that, and on a machine loaded by other jobs a parallel
+    call waits for a descheduled thread: measured at N = 28 700 with the machine
+    loaded, 655 ms per step with OpenBLAS threads against 125 ms without.  The DPSM re-solve
+    of a coupled interval (``acoustics.dpsm``): products and an LU of a few hundred rows,
+    measured on the idle machine at a/12 29 ms per drive with one thread against 63 ms with
+    two, and the field sums that follow 8-10 ms against 17-20 ms (the BLAS threads spin on
+    numba's cores).  No effect where the symbol is missing (another BLAS): then nothing changes."""
+    fn = _SET_LOCAL_THREADS
+    if fn is None:
+        yield
+        return
+    prev = fn(1)
+    try:
+        yield
+    finally:
+        fn(prev)

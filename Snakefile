@@ -17,6 +17,7 @@ include: "workflow/rules/drop.smk"
 include: "workflow/rules/equilibrium.smk"
 include: "workflow/rules/stability.smk"
 include: "workflow/rules/accuracy.smk"
+include: "workflow/rules/rotating.smk"
 include: "workflow/rules/report.smk"
 
 

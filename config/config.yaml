@@ -10,3 +10,7 @@ cases: [article_a1p0, article_a1p3]
 radius_sweep_scene: article_a1p0
 # a user sweep: the path of a sweep file (config/sweeps/*.yaml) or null; `--config sweep=PATH`
 sweep: null
+# the spinning-drop study (issue 14; the profile's `rotating` section says which points): its
+# table, figure and metrics in the report. Off by default: it adds ~5 min of 2 cores to the
+# full profile. `--config rotating=true`, or the target alone: `snakemake --cores 2 rotating`
+rotating: false

@@ -251,6 +251,19 @@ def test_surface_force_spreading_keeps_force_and_moment():
     f = spread_surface_forces(x, outer.astype(np.int64), pts, F, nb.ptr, nb.idx, re)
     assert np.allclose(f.sum(0), F.sum(0), atol=1e-10)
     assert np.allclose(np.cross(x, f).sum(0), np.cross(pts, F).sum(0), atol=1e-13)
+    # the compiled loop's weights are the minimum-norm ones of its docstring, written in numpy
+    # (weighted moment matrix, dense solve): equal to round-off (the 4 x 4 systems are well
+    # conditioned, cond ~ (r_e / l0)^2 in these units)
+    ref = np.zeros_like(x)
+    for k, i in enumerate(outer):
+        js = np.concatenate([[i], nb.idx[nb.ptr[i] : nb.ptr[i + 1]]])
+        r = np.linalg.norm(x[js] - x[i], axis=1)
+        om = np.maximum(re / np.where(r > 0, r, 1.0) - 1.0, 0.0)
+        om[0] = 3.0  # w(r_e / 4) = 3 (about w(l0 / 2)) on the particle itself
+        v = np.column_stack([np.ones(len(js)), x[js] - pts[k]])
+        phi = om * (v @ np.linalg.solve((v * om[:, None]).T @ v, [1.0, 0.0, 0.0, 0.0]))
+        ref[js] += phi[:, None] * F[k]
+    assert np.abs(f - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
 def _oblate_mean_curvature(s, z, b, c, offset=0.0):

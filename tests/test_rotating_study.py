@@ -3,6 +3,7 @@ and one short run of its scene (the study itself is run on purpose: paper/rotati
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -132,3 +133,73 @@ def test_the_start_follows_an_overridden_drop(tmp_path):
     keys = {"drop.radius": 0.8e-3, "drop.material.density": 1400.0, "numerics.end_time": 1.0e-3}
     row = rs.run_point(0.2, 4, tmp_path / "run", overrides=keys)
     assert row["bond_settled"] == pytest.approx(0.2, rel=0.05)
+
+
+# ------------------------------------------------------------------ the pipeline's study outputs
+def _row(bond, ratio, error):
+    h_theory = equilibrium_shape(bond).aspect_ratio_moments
+    return {
+        "bond": bond,
+        "spacing_ratio": ratio,
+        "particles": int(4.19 * ratio**3),
+        "omega_settled": 1.0,
+        "bond_settled": bond,
+        "H": 1.0 + (1.0 + error) * (h_theory - 1.0),
+        "H_spread": 1e-3,
+        "H_theory": h_theory,
+        "H_minus_1_error": error,
+        "L_drift": 0.0,
+        "volume_change": 1e-3,
+        "finite": True,
+        "steps": 100 * int(ratio),
+        "wall_seconds": 0.5 * ratio,
+    }
+
+
+def test_pipeline_study_outputs_from_its_points(tmp_path):
+    """pipeline.rotating gathers the points' rows into the table (with each run's cost), one
+    metric of each kind per point that the tolerances judge, the local orders and the figure.
+    Synthetic rows whose error is exactly -0.9 (6 / ratio)^p give the order p back exactly."""
+    from levdrop import io
+    from levdrop.metrics import gate, load_bands, read_metrics
+    from levdrop.pipeline import rotating as pr
+
+    rows = []
+    for bond, p in ((0.1, 1.0), (0.2, 2.0)):
+        for ratio in (6, 8, 12):
+            path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
+            io.write_json(path, _row(bond, ratio, -0.09 * (6 / ratio) ** p))
+            rows.append(path)
+    table, metrics, fig = tmp_path / "t.csv", tmp_path / "m.json", tmp_path / "f.png"
+    pr.rotating_outputs(rows[::-1], table, metrics, fig)  # any order of the inputs
+    t = pd.read_csv(table)
+    assert list(t.bond) == [0.1] * 3 + [0.2] * 3 and list(t.spacing_ratio) == [6, 8, 12] * 2
+    assert {"steps", "wall_seconds"} <= set(t.columns)
+    ms = {m.name: m for m in read_metrics([metrics])}
+    assert ms["rotating_H_error_s0.2_a12"].value == pytest.approx(-0.09 / 4)
+    assert ms["rotating_H_order_s0.1_a8_a12"].value == pytest.approx(1.0, rel=1e-12)
+    assert ms["rotating_H_order_s0.2_a6_a8"].value == pytest.approx(2.0, rel=1e-12)
+    assert ms["rotating_bifurcation_bond"].value == pytest.approx(0.31352, abs=1e-5)  # paper/rotating.md
+    assert fig.stat().st_size > 10_000
+    # every metric has a judgement; L conserved passes its 0.5 % band, a drift of 1 % would fail
+    # (the gate also lists the study's other metrics, absent here: only the rotating ones count)
+    bands = load_bands("data/reference/tolerances.yaml")
+    judged, failures = gate(list(ms.values()), bands)
+    assert not [f for f in failures if f.startswith("rotating")], failures
+    status = {r["name"]: r["status"] for r in judged}
+    assert (
+        status["rotating_L_drift_s0.1_a6"] == "pass" and status["rotating_H_error_s0.2_a12"] == "unexplained"
+    )
+    drifting = dataclasses.replace(ms["rotating_L_drift_s0.1_a6"], value=0.01)
+    _, failures = gate([drifting], bands)
+    assert any(f.startswith("rotating_L_drift_s0.1_a6") for f in failures)
+
+
+def test_convergence_orders_skip_a_sign_change():
+    from levdrop.pipeline.rotating import convergence_orders
+
+    t = pd.DataFrame([_row(0.1, 6, 0.04), _row(0.1, 8, -0.0085), _row(0.1, 12, -0.004)])
+    o = convergence_orders(t)
+    assert math.isnan(o.order.iloc[0]) and o.order.iloc[1] == pytest.approx(
+        math.log(0.0085 / 0.004) / math.log(1.5)
+    )

@@ -408,3 +408,27 @@ sweep_*:
   status: measured
   optional: true
   reason: "a metric of a user sweep (config/sweeps/*.yaml: any scene key, any values): what the user asked to see against the swept value; nothing to judge it against in general (the f1-amplitude sweep's points are drawn on the static equilibrium's H(A) curve, results/equilibrium/curves.png)"
+
+# ---------------------------------------------------------------- the spinning drop (issue 14)
+# results/rotating/ (pipeline.rotating), only with `--config rotating=true`: optional families
+rotating_H_error_*:
+  status: unexplained
+  optional: true
+  reason: "the settled MPS drop's H - 1 against the theory's second-moment H - 1 at the Sigma the run settled at (paper/rotating.md section 13); issue 14 asks for 3 % at Sigma <= 0.3 at a/12, met at Sigma = 0.1 only (measured +0.01 %; -10 % at 0.2, -20 % at 0.3, first order in the spacing). Known: the settled drop is at rest in its frame and its interior pressure is the continuum's, but the surface particles at the poles carry a 29 Pa jump above the interior that no force of the continuum carries (the surface layer's discrete hydrostatics); the curvature operator and the time step account for a fifth. Not known: a boundary treatment that removes it"
+  summary: "spinning drop: rounder than theory at Sigma >= 0.2"
+rotating_L_drift_*:
+  max: 0.005
+  optional: true
+  reason: "largest relative change of the angular momentum L_z over the run; issue 14's 0.5 %. The study's scene uses the torque-free boundary pressure (numerics.mps.boundary_pressure: normal_area_torque_free), with which every pair force is central and the boundary term's net torque is removed: L is conserved to round-off (measured 0 to the series' ten digits)"
+rotating_seconds_*:
+  status: measured
+  optional: true
+  reason: "wall time of the point's run (2 cores shared with the other jobs): what the study's accuracy costs at each spacing; the steps are in the table"
+rotating_H_order_*:
+  status: measured
+  optional: true
+  reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): the figure of how fast the shape converges; ~1 at Sigma >= 0.2 (first order), where a consistent surface layer would give 2"
+rotating_bifurcation_bond:
+  status: measured
+  optional: true
+  reason: "the exact two-lobed bifurcation of the axisymmetric branch (second variation of the energy at fixed Omega, equivalent-sphere radius; the brief's 0.4587 is Chandrasekhar's virial neutral point with the equatorial radius in Sigma, paper/rotating.md section 0): the theory the figure marks, tested against a shooting solver of the same eigenproblem (tests/test_rotating_drop.py)"

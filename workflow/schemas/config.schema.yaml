@@ -15,4 +15,7 @@ properties:
   # a user sweep: the path of a sweep file (config/sweeps/*.yaml, schema in
   # workflow/schemas/sweep.schema.yaml) or null; `--config sweep=PATH`
   sweep: {type: ["string", "null"], default: null}
+  # the spinning-drop study (issue 14: ~5 min of 2 cores in the full profile) in the report;
+  # off by default so that `snakemake --cores 2` keeps its time; `--config rotating=true`
+  rotating: {type: boolean, default: false}
 required: [profile, cases, radius_sweep_scene]

@@ -118,4 +118,21 @@ properties:
     properties:
       fault_tests: {type: boolean}
     required: [fault_tests]
-required: [coupled_runs, radius_sweep, crosscheck, accuracy, equilibrium, stability]
+  # the spinning-drop study (issue 14; run with `--config rotating=true` or the target `rotating`)
+  rotating:
+    type: object
+    additionalProperties: false
+    properties:
+      bonds:  # the starts' rotational Bond numbers Sigma0, on the axisymmetric branch
+        type: array
+        items: {type: number, minimum: 0, exclusiveMaximum: 0.55}
+        minItems: 1
+        uniqueItems: true
+      ratios:  # MPS spacings a / l0
+        type: array
+        items: {type: number, minimum: 4}
+        minItems: 1
+        uniqueItems: true
+      end_time: {type: number, exclusiveMinimum: 0}
+    required: [bonds, ratios, end_time]
+required: [coupled_runs, radius_sweep, crosscheck, accuracy, equilibrium, stability, rotating]

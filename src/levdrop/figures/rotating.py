@@ -46,7 +46,8 @@ def aspect_ratio_figure(
 ):
     """``curve``: DataFrame/dict with columns bond, H, H_moments (``rotating_drop.theory_curve``);
     ``bifurcation``: Sigma of the two-lobed bifurcation; ``mps_points``: rows (Sigma, H) or
-    (Sigma, H, error), or a DataFrame with columns bond, H[, H_err]; ``shapes``: optional list of
+    (Sigma, H, error), or a DataFrame with columns bond, H[, H_err] (with a column ``ratio``, the
+    spacing a / l0: one marker per spacing); ``shapes``: optional list of
     RotatingShape for panel (b); ``virial``: Chandrasekhar's virial neutral point (in Sigma on the
     equivalent-sphere radius) to mark beside the exact value."""
     mat = dict(GLYCEROL, **(material or {}))
@@ -82,7 +83,20 @@ def aspect_ratio_figure(
     )
     if virial is not None:
         ax.axvline(virial, color="C3", lw=0.8, ls=":", label=f"virial estimate, Σ = {virial:.4f}")
-    if mps_points is not None:
+    if mps_points is not None and hasattr(mps_points, "columns") and "ratio" in mps_points.columns:
+        # one marker per spacing: the points' convergence towards the second-moment curve
+        for i, (ratio, g) in enumerate(sorted(mps_points.groupby("ratio"), key=lambda kv: kv[0])):
+            ax.plot(
+                g["bond"],
+                g["H"],
+                "osD^v"[i % 5],
+                ms=5,
+                color=f"C{(i + 4) % 10}",
+                mfc="white" if i < 2 else None,
+                mew=1.3,
+                label=f"MPS a/{ratio:g} (settled, second moments)",
+            )
+    elif mps_points is not None:
         if hasattr(mps_points, "columns"):
             pts = np.column_stack(
                 [mps_points["bond"], mps_points["H"]]

@@ -51,38 +51,77 @@ def spread_surface_forces(x, surf_idx, points, forces, ptr, idx, re):
     would shorten every lever arm by the half spacing between centre and surface
     and lose ~ 3 l0/(2a) of a surface torque (12 % at l0 = a/12).  phi_j =
     omega_j (alpha + beta . (x_j - s_k)) is the minimum-norm solution, omega_j =
-    w(r_ij) and omega_i = w(l0/2) so the weight stays mostly on i itself.
+    w(r_ij) and omega_i = w(l0/2) so the weight stays mostly on i itself: (alpha, beta)
+    solves M c = e_1 with the weighted moment matrix M = sum_j omega_j v_j v_j^T,
+    v_j = (1, x_j - s_k), symmetric positive definite for >= 4 neighbours not in a plane
+    (a Cholesky solve; the loop allocates nothing, a coupled run calls it every sub-step).
     """
     n = x.shape[0]
     out = np.zeros((n, 3))
     ns = surf_idx.shape[0]
+    m = np.zeros((4, 4))
+    v = np.zeros(4)
+    c = np.zeros(4)
     # serial: a particle receives forces from several surface particles
     for k in range(ns):
         i = surf_idx[k]
-        m = np.zeros((4, 4))
+        m[:, :] = 0.0
         cnt = ptr[i + 1] - ptr[i] + 1
-        ys = np.zeros((cnt, 3))
-        om = np.zeros(cnt)
-        js = np.zeros(cnt, np.int64)
-        js[0] = i
-        for q in range(1, cnt):
-            js[q] = idx[ptr[i] + q - 1]
         for q in range(cnt):
-            j = js[q]
-            r = np.sqrt((x[j, 0] - x[i, 0]) ** 2 + (x[j, 1] - x[i, 1]) ** 2 + (x[j, 2] - x[i, 2]) ** 2)
-            om[q] = (re / (0.25 * re) - 1.0) if q == 0 else max(re / r - 1.0, 0.0)
-            for a in range(3):
-                ys[q, a] = x[j, a] - points[k, a]
-        for q in range(cnt):
-            v = np.array([1.0, ys[q, 0], ys[q, 1], ys[q, 2]])
+            j = i if q == 0 else idx[ptr[i] + q - 1]
+            om = _spread_weight(x, i, j, re, q)
+            v[0] = 1.0
+            v[1] = x[j, 0] - points[k, 0]
+            v[2] = x[j, 1] - points[k, 1]
+            v[3] = x[j, 2] - points[k, 2]
             for a in range(4):
-                for b in range(4):
-                    m[a, b] += om[q] * v[a] * v[b]
-        rhs = np.array([1.0, 0.0, 0.0, 0.0])
-        sol = np.linalg.solve(m, rhs)
+                for b in range(a + 1):
+                    m[a, b] += om * v[a] * v[b]
+        _cholesky_solve_e1(m, c)
         for q in range(cnt):
-            phi = om[q] * (sol[0] + sol[1] * ys[q, 0] + sol[2] * ys[q, 1] + sol[3] * ys[q, 2])
-            j = js[q]
+            j = i if q == 0 else idx[ptr[i] + q - 1]
+            om = _spread_weight(x, i, j, re, q)
+            phi = om * (
+                c[0]
+                + c[1] * (x[j, 0] - points[k, 0])
+                + c[2] * (x[j, 1] - points[k, 1])
+                + c[3] * (x[j, 2] - points[k, 2])
+            )
             for a in range(3):
                 out[j, a] += phi * forces[k, a]
     return out
+
+
+@njit(inline="always", cache=True)
+def _spread_weight(x, i, j, re, q):
+    """omega_j of ``spread_surface_forces``: w(r_e / 4) = 3 (~ w(l0/2)) on the particle, else w(r_ij)."""
+    if q == 0:
+        return re / (0.25 * re) - 1.0
+    r = np.sqrt((x[j, 0] - x[i, 0]) ** 2 + (x[j, 1] - x[i, 1]) ** 2 + (x[j, 2] - x[i, 2]) ** 2)
+    return max(re / r - 1.0, 0.0)
+
+
+@njit(inline="always", cache=True)
+def _cholesky_solve_e1(m, c):
+    """c = M^-1 e_1 for the SPD 4 x 4 matrix whose lower triangle is ``m`` (overwritten by L)."""
+    for a in range(4):
+        d = m[a, a]
+        for b in range(a):
+            d -= m[a, b] * m[a, b]
+        m[a, a] = np.sqrt(d)
+        for r in range(a + 1, 4):
+            t = m[r, a]
+            for b in range(a):
+                t -= m[r, b] * m[a, b]
+            m[r, a] = t / m[a, a]
+    # L y = e_1, then L^T c = y
+    for a in range(4):
+        t = 1.0 if a == 0 else 0.0
+        for b in range(a):
+            t -= m[a, b] * c[b]
+        c[a] = t / m[a, a]
+    for a in range(3, -1, -1):
+        t = c[a]
+        for b in range(a + 1, 4):
+            t -= m[b, a] * c[b]
+        c[a] = t / m[a, a]

@@ -1,0 +1,152 @@
+"""The spinning-drop study in the pipeline (issue 14; results/rotating/, behind `--config rotating=true`).
+
+``rotating_point`` runs one point of ``validation.rotating_study`` (a free drop started at the
+theory's equilibrium spheroid and spin at the rotational Bond number Sigma0, spacing a / ratio)
+and writes its judged row; ``rotating_outputs`` gathers the rows into the study's table (with
+each run's cost: steps and wall seconds), its metrics and the figure H against Sigma (theory
+curve, the MPS points at each spacing, the two-lobed bifurcation).  What the metrics compare:
+the settled H - 1 against the theory's second-moment H - 1 at the run's own settled Sigma
+(paper/rotating.md section 13), and the drift of the angular momentum L.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from .. import io
+from ..figures.rotating import aspect_ratio_figure
+from ..metrics import Metric, write_metrics
+
+# the theory curve of the figure: Sigma from 0 to just past the bifurcation (0.3135)
+CURVE_BONDS = np.linspace(0.0, 0.36, 37)
+
+
+def point_tag(bond: float, ratio: float) -> str:
+    """The metric and file suffix of a point: s0.2_a12."""
+    return f"s{bond:g}_a{ratio:g}"
+
+
+def rotating_point(bond: float, ratio: float, end_time: float | None, run_dir, row_json) -> dict:
+    """One point of the study: the run into ``run_dir``, its judged row into ``row_json``."""
+    from ..validation.rotating_study import run_point
+
+    row = run_point(float(bond), float(ratio), run_dir, end_time, progress=True)
+    # complex lobe rates (only with a two-lobed seed) as two real numbers
+    row = {k: ([v.real, v.imag] if isinstance(v, complex) else v) for k, v in row.items()}
+    io.write_json(row_json, row)
+    return row
+
+
+def study_table(row_jsons: Sequence[str | Path]) -> pd.DataFrame:
+    """The rows of the points, ordered by Sigma0 and spacing."""
+    rows = [io.read_json(p) for p in row_jsons]
+    if not rows:
+        raise ValueError("the spinning-drop study has no points (profile rotating.bonds / ratios)")
+    cols = [
+        "bond",
+        "spacing_ratio",
+        "particles",
+        "bond_settled",
+        "H",
+        "H_theory",
+        "H_minus_1_error",
+        "H_spread",
+        "L_drift",
+        "volume_change",
+        "finite",
+        "steps",
+        "wall_seconds",
+    ]
+    return pd.DataFrame(rows)[cols].sort_values(["bond", "spacing_ratio"]).reset_index(drop=True)
+
+
+def convergence_orders(table: pd.DataFrame) -> pd.DataFrame:
+    """The local order of the H - 1 error between consecutive spacings at each Sigma0:
+    log(e_coarse / e_fine) / log(ratio_fine / ratio_coarse) (NaN where an error changes sign)."""
+    out = []
+    for bond, g in table.groupby("bond"):
+        g = g.sort_values("spacing_ratio")
+        for (_, c), (_, f) in zip(g.iloc[:-1].iterrows(), g.iloc[1:].iterrows()):
+            ec, ef = c.H_minus_1_error, f.H_minus_1_error
+            same_sign = ec * ef > 0
+            order = math.log(ec / ef) / math.log(f.spacing_ratio / c.spacing_ratio) if same_sign else math.nan
+            out.append({"bond": bond, "coarse": c.spacing_ratio, "fine": f.spacing_ratio, "order": order})
+    return pd.DataFrame(out, columns=["bond", "coarse", "fine", "order"])
+
+
+def _material(drop) -> dict:
+    """The figure's spin-rate axis: the study scene's drop."""
+    m = drop.material
+    return {"radius": drop.radius, "density": m.density, "surface_tension": m.surface_tension}
+
+
+def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png) -> None:
+    """The study's table, metrics and figure from its points' rows."""
+    from ..scene import load_scene
+    from ..validation.rotating_drop import bifurcation_bond, theory_curve
+    from ..validation.rotating_study import SCENE
+
+    table = study_table(row_jsons)
+    io.write_csv(table_csv, table)
+    metrics = []
+    for r in table.itertuples():
+        tag = point_tag(r.bond, r.spacing_ratio)
+        where = (
+            f"Sigma0 = {r.bond:g}, a/{r.spacing_ratio:g} ({r.particles} particles): settled Sigma "
+            f"{r.bond_settled:.4f}, H {r.H:.4f} against the theory's {r.H_theory:.4f}"
+        )
+        metrics += [
+            Metric(f"rotating_H_error_{tag}", float(r.H_minus_1_error), "-", "rotating", None, 0.0, where),
+            Metric(f"rotating_L_drift_{tag}", float(r.L_drift), "-", "rotating", None, 0.0, where),
+            Metric(
+                f"rotating_seconds_{tag}",
+                float(r.wall_seconds),
+                "s",
+                "rotating",
+                None,
+                None,
+                f"{r.steps} steps; {where}",
+            ),
+        ]
+    for o in convergence_orders(table).itertuples():
+        metrics.append(
+            Metric(
+                f"rotating_H_order_s{o.bond:g}_a{o.coarse:g}_a{o.fine:g}",
+                float(o.order),
+                "-",
+                "rotating",
+                None,
+                1.0,
+                f"local order of the H - 1 error from a/{o.coarse:g} to a/{o.fine:g} at Sigma0 = {o.bond:g}",
+            )
+        )
+    bif = bifurcation_bond()
+    metrics.append(
+        Metric(
+            "rotating_bifurcation_bond",
+            bif,
+            "-",
+            "rotating",
+            None,
+            None,
+            "the exact two-lobed bifurcation of the axisymmetric branch (second variation; "
+            "equivalent-sphere radius)",
+        )
+    )
+    write_metrics(metrics_json, metrics)
+    curve = theory_curve(CURVE_BONDS)
+    points = table.rename(columns={"bond_settled": "Sigma"})
+    io.save_figure(
+        aspect_ratio_figure(
+            curve,
+            bif,
+            mps_points=pd.DataFrame({"bond": points.Sigma, "H": points.H, "ratio": points.spacing_ratio}),
+            material=_material(load_scene(SCENE).drop),
+        ),
+        figure_png,
+    )

@@ -1,0 +1,66 @@
+# The spinning-drop study (issue 14; validation.rotating_study, paper/rotating.md section 13): a
+# free drop started at the rotating equilibrium at each of the profile's Sigma0 (rotating.bonds)
+# and spacings (rotating.ratios), judged at its own settled Sigma against the theory; the table
+# (with each run's cost), the figure H against Sigma and the metrics. Its rules are always defined;
+# the target `rotating` runs them alone, and `--config rotating=true` puts them in the report
+# (off by default: ~5 min of 2 cores in the full profile).
+ROT = PROF["rotating"]
+ROT_TAGS = [f"s{b:g}_a{r:g}" for b in ROT["bonds"] for r in ROT["ratios"]]
+
+
+rule rotating_point:
+    """One point: the run (results/rotating/runs/TAG/, a `levdrop run` directory) and its judged row."""
+    input:
+        scene="data/scenes/rotating_drop.yaml",
+    output:
+        run=directory("results/rotating/runs/s{bond}_a{ratio}"),
+        row="results/rotating/rows/s{bond}_a{ratio}.json",
+    wildcard_constraints:
+        bond=r"[0-9.]+",
+        ratio=r"[0-9.]+",
+    params:
+        end_time=ROT["end_time"],
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    log:
+        "results/logs/rotating_point_s{bond}_a{ratio}.log",
+    benchmark:
+        "results/benchmarks/rotating_point_s{bond}_a{ratio}.tsv"
+    script:
+        "../scripts/rotating_point.py"
+
+
+rule rotating_table:
+    """The study's table, metrics and figure from its points."""
+    input:
+        rows=expand("results/rotating/rows/{tag}.json", tag=ROT_TAGS),
+    output:
+        table="results/rotating/rotating_study.csv",
+        metrics="results/rotating/rotating_metrics.json",
+        fig=report("results/rotating/rotating_aspect_ratio.png", caption="../report/rotating.rst", category="Spinning drop"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+    log:
+        "results/logs/rotating_table.log",
+    benchmark:
+        "results/benchmarks/rotating_table.tsv"
+    script:
+        "../scripts/rotating_table.py"
+
+
+rule rotating:
+    """The spinning-drop study alone: `snakemake --cores 2 rotating`."""
+    input:
+        "results/rotating/rotating_study.csv",
+        "results/rotating/rotating_aspect_ratio.png",
+
+
+if config.get("rotating", False):
+    REPORT_METRICS.append("results/rotating/rotating_metrics.json")
+    REPORT_TABLES["rotating"] = "results/rotating/rotating_study.csv"
+    REPORT_FIGURES["rotating"] = "results/rotating/rotating_aspect_ratio.png"
+    REPORT_BENCHMARKS += [f"results/benchmarks/rotating_point_{t}.tsv" for t in ROT_TAGS]
+    REPORT_BENCHMARKS.append("results/benchmarks/rotating_table.tsv")

@@ -1,0 +1,16 @@
+"""One point of the spinning-drop study: levdrop.pipeline.rotating.rotating_point."""
+
+from levdrop.pipeline import run_logged, use_threads
+from levdrop.pipeline.rotating import rotating_point
+
+sm = snakemake  # noqa: F821
+use_threads(sm.threads)
+run_logged(
+    sm.log[0],
+    rotating_point,
+    float(sm.wildcards.bond),
+    float(sm.wildcards.ratio),
+    float(sm.params.end_time),
+    sm.output.run,
+    sm.output.row,
+)

@@ -205,6 +205,20 @@ def test_local_expansion_is_the_sum_over_every_source_at_the_drop(coarse_f1_solv
     fld.local = kept
 
 
+def test_no_local_expansion_near_the_balls_dirichlet_eigenvalue():
+    """A check sphere with k R beyond LOCAL_KR_LIMIT (here made so by its ratio; a large drop at a
+    high frequency gets there) has no local expansion: the re-solve uses the wall rows, the
+    field sums every source, and the compressed solve still matches the direct one."""
+    num = dataclasses.replace(SCENE.numerics.dpsm, wall_source_spacing=6e-3, wall_source_offset=4.5e-3)
+    solver = DPSMSolver(SCENE.box, SCENE.medium, 18000.0, num, dpsm.Compression(local_check_ratio=10.0))
+    drop = sphere_surface(SCENE.drop.centre, SCENE.drop.radius, SCENE.numerics.dpsm.drop_surface_points)
+    fld = solver.solve(SCENE.drive("f1"), drop)
+    assert fld.method == "compressed" and fld.local is None
+    assert abs(solver.k) * 10.0 * solver._expansion.ball_radius > dpsm.LOCAL_KR_LIMIT
+    ref = solver.solve(SCENE.drive("f1"), drop, method="direct")
+    assert _compare(fld, ref, SCENE.drop.centre) <= 1e-6  # the compression's target, as above
+
+
 def test_exact_schur_matches_direct_to_rounding(coarse_f1_solver):
     solver = coarse_f1_solver
     drop = sphere_surface(SCENE.drop.centre, SCENE.drop.radius, SCENE.numerics.dpsm.drop_surface_points)

@@ -89,6 +89,9 @@ RESONANCE_BAND = 1e-2  # lossless drives this close to a 1D cavity mode are flag
 
 
 METHODS = ("compressed", "schur", "direct")
+# the local expansion's check sphere stays below this k R (the ball's first Dirichlet eigenvalue
+# is k R = pi, where the interior fit loses uniqueness; 2 keeps a margin of 1.5 in k R)
+LOCAL_KR_LIMIT = 2.0
 
 
 class DPSMResonanceWarning(RuntimeWarning):
@@ -357,11 +360,13 @@ class _Expansion:
     fit: np.ndarray  # (P, Nc) truncated-SVD pseudo-inverse of G(check, equivalent)
     Z: np.ndarray  # (n_W, P) = M_WW^{-1} M_WE
     rank: int
-    local_radius: float  # the local expansion holds for points within this of the centre
-    local_sources: np.ndarray  # (P_L, 3)
-    local_check: np.ndarray  # (2 P_L, 3)
-    local_fit: np.ndarray  # (P_L, 2 P_L) pseudo-inverse of G(local_check, local_sources)
-    W: np.ndarray  # (P_L, P): local coefficients of the walls' reaction to each equivalent source
+    # the local expansion (None, radius 0, where k R_i > LOCAL_KR_LIMIT): it holds for points
+    # within local_radius of the centre
+    local_radius: float
+    local_sources: np.ndarray | None  # (P_L, 3)
+    local_check: np.ndarray | None  # (2 P_L, 3)
+    local_fit: np.ndarray | None  # (P_L, 2 P_L) pseudo-inverse of G(local_check, local_sources)
+    W: np.ndarray | None  # (P_L, P): local coefficients of the walls' reaction to each equivalent source
 
     incident: dict = field(default_factory=dict)  # face velocities -> local coefficients of A_W0
 
@@ -656,7 +661,7 @@ class DPSMSolver:
         else:
             # compressed: M_WW^{-1} M_WD ~= Z Q  (Q: P x n_D equivalent strengths)
             Q = exp.fit @ green.pressure_matrix(exp.check, drop_sources, self.k)
-            if _inside(drop.points, exp.centre, exp.local_radius):
+            if exp.W is not None and _inside(drop.points, exp.centre, exp.local_radius):
                 # the walls' field at the drop from the local expansion (module docstring)
                 M_DL = green.normal_velocity_matrix(
                     drop.points, drop.normals, exp.local_sources, self.k, self.omega, self.rho0
@@ -764,12 +769,18 @@ class DPSMSolver:
         fit, rank = _pseudo_inverse(green.pressure_matrix(check, equivalent, self.k), c.rcond)
         M_WE = self._wall_rows(equivalent)
         Z = np.ascontiguousarray(_lu_solve(self._wall_lu, M_WE))
-        # the local expansion of the walls' field (module docstring)
+        # the local expansion of the walls' field (module docstring), unless the check sphere
+        # comes near the ball's first Dirichlet eigenvalue k R = pi (a = 1 mm at 18 kHz: 0.7),
+        # where matching the pressure on it no longer fixes the field inside: then none (the
+        # re-solve uses the wall rows, and fields sum every source)
         R_i = c.local_check_ratio * R_b
-        local_sources = centre + c.local_source_ratio * R_b * fibonacci_sphere(c.n_local)
-        local_check = centre + R_i * fibonacci_sphere(2 * c.n_local)
-        local_fit = _pseudo_inverse(green.pressure_matrix(local_check, local_sources, self.k), c.rcond)[0]
-        W = local_fit @ (green.pressure_matrix(local_check, self.wall_sources, self.k) @ Z)
+        if abs(self.k) * R_i <= LOCAL_KR_LIMIT:
+            local_sources = centre + c.local_source_ratio * R_b * fibonacci_sphere(c.n_local)
+            local_check = centre + R_i * fibonacci_sphere(2 * c.n_local)
+            local_fit = _pseudo_inverse(green.pressure_matrix(local_check, local_sources, self.k), c.rcond)[0]
+            W = local_fit @ (green.pressure_matrix(local_check, self.wall_sources, self.k) @ Z)
+        else:
+            R_i, local_sources, local_check, local_fit, W = 0.0, None, None, None, None
         self._expansion = _Expansion(
             centre, R_b, equivalent, check, fit, Z, rank, R_i, local_sources, local_check, local_fit, W
         )

@@ -58,7 +58,7 @@ rule rotating:
         "results/rotating/rotating_aspect_ratio.png",
 
 
-if config.get("rotating", False):
+if str(config.get("rotating", False)).lower() == "true":
     REPORT_METRICS.append("results/rotating/rotating_metrics.json")
     REPORT_TABLES["rotating"] = "results/rotating/rotating_study.csv"
     REPORT_FIGURES["rotating"] = "results/rotating/rotating_aspect_ratio.png"

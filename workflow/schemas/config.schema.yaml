@@ -17,5 +17,6 @@ properties:
   sweep: {type: ["string", "null"], default: null}
   # the spinning-drop study (issue 14: ~5 min of 2 cores in the full profile) in the report;
   # off by default so that `snakemake --cores 2` keeps its time; `--config rotating=true`
-  rotating: {type: boolean, default: false}
+  # (snakemake reads `--config rotating=true` as the string "true": both spellings are accepted)
+  rotating: {enum: [true, false, "true", "false", "True", "False"], default: false}
 required: [profile, cases, radius_sweep_scene]

@@ -12,5 +12,5 @@ radius_sweep_scene: article_a1p0
 sweep: null
 # the spinning-drop study (issue 14; the profile's `rotating` section says which points): its
 # table, figure and metrics in the report. Off by default: it adds ~5 min of 2 cores to the
-# full profile. `--config rotating=true`, or the target alone: `snakemake --cores 2 rotating`
+# full profile. `--config rotating=true`, or the target alone: `snakemake --cores 2 rotating_all`
 rotating: false

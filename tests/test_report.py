@@ -15,6 +15,7 @@ import json
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -83,8 +84,8 @@ def bench(path: Path, seconds: float, cpu: float) -> Path:
     return path
 
 
-def render(tmp_path, ms, figures=None) -> str:
-    (tmp_path / "tol.yaml").write_text(TOLERANCES)
+def render(tmp_path, ms, figures=None, tables=None, tolerances="") -> str:
+    (tmp_path / "tol.yaml").write_text(TOLERANCES + tolerances)
     write_metrics(tmp_path / "m.json", ms)
     benches = [
         bench(tmp_path / "coupled_run_article_a1p0.tsv", 900.0, 240.0),
@@ -96,7 +97,7 @@ def render(tmp_path, ms, figures=None) -> str:
         tmp_path / "report.html",
         [tmp_path / "m.json"],
         figures or {},
-        {},
+        tables or {},
         benches,
         tmp_path / "tol.yaml",
         "full",
@@ -126,6 +127,34 @@ def test_the_first_screen_gives_the_verdict_headline_and_sentences(tmp_path):
     assert "x sqrt(2): the article&#39;s boundary-layer depth" in html  # the judgement's summary
     assert "New beyond the article." in html and "= 0.951)" in html
     assert "within their bands or reported" not in html
+
+
+def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
+    """With the spinning-drop study (`--config rotating=true`) the report has its section: the
+    points with four-digit shapes, the largest L drift, the bifurcation, the local orders (a NaN
+    order, where the error changes sign, shown as a dash)."""
+    from levdrop.pipeline.rotating import rotating_outputs
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_rotating_study import _row
+
+    rows = []
+    for bond, ratio, err in ((0.1, 6, 0.04), (0.1, 8, -0.0085), (0.2, 6, -0.17), (0.2, 8, -0.15)):
+        io.write_json(tmp_path / f"r{bond}_{ratio}.json", _row(bond, ratio, err))
+        rows.append(tmp_path / f"r{bond}_{ratio}.json")
+    rotating_outputs(rows, tmp_path / "rot.csv", tmp_path / "rot.json", tmp_path / "rot.png")
+    ms = metrics() + [Metric(**m) for m in io.read_json(tmp_path / "rot.json")["metrics"]]
+    tol = (ROOT / "data" / "reference" / "tolerances.yaml").read_text()
+    tol = tol[tol.index("rotating_H_error_*:") :]  # the study's judgements, as shipped
+    tables = {"rotating": tmp_path / "rot.csv"}
+    html = render(tmp_path, ms, {"rotating": tmp_path / "rot.png"}, tables, "\n" + tol)
+    section = html[html.index('id="spinning-drop"') : html.index("<h2>10.")]
+    assert "Σ = 0.3135" in section and "Largest drift of L in any run: 0.00 %" in section
+    from levdrop.validation.rotating_drop import equilibrium_shape
+
+    assert f"{equilibrium_shape(0.2).aspect_ratio_moments:.4f}" in section  # H theory, four digits
+    # log(0.17 / 0.15) / log(8 / 6) = 0.435
+    assert "Σ0 = 0.1, a/6 → a/8: –" in section and "Σ0 = 0.2, a/6 → a/8: 0.44" in section
 
 
 def test_the_first_screen_follows_the_metrics(tmp_path):

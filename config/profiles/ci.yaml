@@ -65,7 +65,7 @@ stability:
   fault_tests: false
 
 # The spinning-drop study (issue 14): only with `--config rotating=true` or the target
-# `rotating`; the reduced profile's points are coarse and short (a/4, a/6, 10 ms).
+# `rotating_all`; the reduced profile's points are coarse and short (a/4, a/6, 10 ms).
 rotating:
   bonds: [0.1, 0.3]
   ratios: [4, 6]

@@ -94,7 +94,7 @@ stability:
 # The spinning-drop study (issue 14, validation.rotating_study, paper/rotating.md section 13):
 # free drops started at the rotating equilibrium at each Sigma0 and spacing a / ratio, 25 ms
 # (six l = 2 decay times at 50 cSt); ~80 s per a/12 point. Runs only with `--config
-# rotating=true` or the target `rotating`.
+# rotating=true` or the target `rotating_all`.
 rotating:
   bonds: [0.1, 0.2, 0.3]
   ratios: [6, 8, 12]

@@ -2,7 +2,7 @@
 # free drop started at the rotating equilibrium at each of the profile's Sigma0 (rotating.bonds)
 # and spacings (rotating.ratios), judged at its own settled Sigma against the theory; the table
 # (with each run's cost), the figure H against Sigma and the metrics. Its rules are always defined;
-# the target `rotating` runs them alone, and `--config rotating=true` puts them in the report
+# the target `rotating_all` runs them alone, and `--config rotating=true` puts them in the report
 # (off by default: ~5 min of 2 cores in the full profile).
 ROT = PROF["rotating"]
 ROT_TAGS = [f"s{b:g}_a{r:g}" for b in ROT["bonds"] for r in ROT["ratios"]]
@@ -51,8 +51,8 @@ rule rotating_table:
         "../scripts/rotating_table.py"
 
 
-rule rotating:
-    """The spinning-drop study alone: `snakemake --cores 2 rotating`."""
+rule rotating_all:
+    """The spinning-drop study alone: `snakemake --cores 2 rotating_all`."""
     input:
         "results/rotating/rotating_study.csv",
         "results/rotating/rotating_aspect_ratio.png",
@@ -62,5 +62,5 @@ if str(config.get("rotating", False)).lower() == "true":
     REPORT_METRICS.append("results/rotating/rotating_metrics.json")
     REPORT_TABLES["rotating"] = "results/rotating/rotating_study.csv"
     REPORT_FIGURES["rotating"] = "results/rotating/rotating_aspect_ratio.png"
-    REPORT_BENCHMARKS += [f"results/benchmarks/rotating_point_{t}.tsv" for t in ROT_TAGS]
+    REPORT_BENCHMARKS += [f"results/benchmarks/rotating_point_s{b:g}_a{r:g}.tsv" for b in ROT["bonds"] for r in ROT["ratios"]]
     REPORT_BENCHMARKS.append("results/benchmarks/rotating_table.tsv")

@@ -118,7 +118,7 @@ properties:
     properties:
       fault_tests: {type: boolean}
     required: [fault_tests]
-  # the spinning-drop study (issue 14; run with `--config rotating=true` or the target `rotating`)
+  # the spinning-drop study (issue 14; run with `--config rotating=true` or the target `rotating_all`)
   rotating:
     type: object
     additionalProperties: false

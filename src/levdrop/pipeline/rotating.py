@@ -122,7 +122,7 @@ def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png) -> None:
                 "rotating",
                 None,
                 1.0,
-                f"local order of the H - 1 error from a/{o.coarse:g} to a/{o.fine:g} at Sigma0 = {o.bond:g}",
+                f"Σ0 = {o.bond:g}, a/{o.coarse:g} → a/{o.fine:g}",
             )
         )
     bif = bifurcation_bond()

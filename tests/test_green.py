@@ -110,6 +110,12 @@ def test_kernels_match_direct_formulas(k):
     assert np.all(np.abs(green.pressure(x, y, a, k) - p) <= tol * sp)
     assert np.all(np.abs(green.velocity(x, y, a, k, OMEGA, RHO0) - u) <= tol * su[:, None])
     assert np.all(np.abs(green.velocity_gradient(x, y, a, k, OMEGA, RHO0) - G) <= tol * sG[:, None, None])
+    # the fused kernels (one exponential per pair for two quantities) against the same formulas
+    pf, uf = green.pressure_and_velocity(x, y, a, k, OMEGA, RHO0)
+    uf2, Gf = green.velocity_and_gradient(x, y, a, k, OMEGA, RHO0)
+    assert np.all(np.abs(pf - p) <= tol * sp)
+    assert np.all(np.abs(uf - u) <= tol * su[:, None]) and np.all(np.abs(uf2 - u) <= tol * su[:, None])
+    assert np.all(np.abs(Gf - G) <= tol * sG[:, None, None])
 
 
 def test_cell_average_of_one_point_is_point_collocation_and_mean_of_subpoints():

@@ -273,6 +273,18 @@ class DPSMField:
         src, a = self._sources_for(points)
         return self._finite(green.velocity_gradient(points, src, a, self.k, self.omega, self.rho0))
 
+    def pressure_and_velocity(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(pressure, velocity) at ``points`` in one pass over the sources (``stress``)."""
+        src, a = self._sources_for(points)
+        p, u = green.pressure_and_velocity(points, src, a, self.k, self.omega, self.rho0)
+        return self._finite(p), self._finite(u)
+
+    def velocity_and_gradient(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(velocity, velocity gradient) at ``points`` in one pass over the sources (``stress``)."""
+        src, a = self._sources_for(points)
+        u, g = green.velocity_and_gradient(points, src, a, self.k, self.omega, self.rho0)
+        return self._finite(u), self._finite(g)
+
     def normal_velocity_error(self, points_per_cell: int | None = None) -> np.ndarray:
         """u_n - V at every collocation point (walls, then drop), exact kernel.
 

@@ -406,6 +406,162 @@ def field_velocity_gradient(targets, sources, strengths, k, omega, rho0):
     return out
 
 
+@njit(**_FIELD)
+def field_pressure_velocity(targets, sources, strengths, k, omega, rho0):
+    """p (n_t,) and u (n_t, 3) together: one complex exponential per pair serves both (the
+    radiation pressure of eq. 2 needs both at the same points)."""
+    nt = targets.shape[0]
+    ns = sources.shape[0]
+    sx = sources[:, 0].copy()
+    sy = sources[:, 1].copy()
+    sz = sources[:, 2].copy()
+    ar = strengths.real.copy()
+    ai = strengths.imag.copy()
+    kr = k.real
+    ki = k.imag
+    w = 1.0 / (omega * rho0)
+    p_out = np.empty(nt, dtype=np.complex128)
+    u_out = np.empty((nt, 3), dtype=np.complex128)
+    for i in prange(nt):
+        x0 = targets[i, 0]
+        x1 = targets[i, 1]
+        x2 = targets[i, 2]
+        sr = 0.0
+        si = 0.0
+        u0r = 0.0
+        u0i = 0.0
+        u1r = 0.0
+        u1i = 0.0
+        u2r = 0.0
+        u2i = 0.0
+        for s in range(ns):
+            d0 = x0 - sx[s]
+            d1 = x1 - sy[s]
+            d2 = x2 - sz[s]
+            r2 = d0 * d0 + d1 * d1 + d2 * d2
+            r = math.sqrt(r2)
+            er, ei = _expmjkr(kr, ki, r)
+            inv = 1.0 / r
+            cr = (ar[s] * er - ai[s] * ei) * inv  # A e^{-jkr} / r: the pressure
+            ci = (ar[s] * ei + ai[s] * er) * inv
+            sr += cr
+            si += ci
+            pr = 1.0 - ki * r
+            pi = kr * r
+            inv2 = 1.0 / r2
+            fr = (cr * pr - ci * pi) * inv2  # A (1 + jkr) e^{-jkr} / r^3
+            fi = (cr * pi + ci * pr) * inv2
+            u0r += fr * d0
+            u0i += fi * d0
+            u1r += fr * d1
+            u1i += fi * d1
+            u2r += fr * d2
+            u2i += fi * d2
+        p_out[i] = complex(sr, si)
+        u_out[i, 0] = complex(w * u0i, -w * u0r)
+        u_out[i, 1] = complex(w * u1i, -w * u1r)
+        u_out[i, 2] = complex(w * u2i, -w * u2r)
+    return p_out, u_out
+
+
+@njit(**_FIELD)
+def field_velocity_and_gradient(targets, sources, strengths, k, omega, rho0):
+    """u (n_t, 3) and G = du_a/dx_b (n_t, 3, 3) together (the Reynolds shear of eqs. 3-4 needs
+    both): u's factor (1 + jkr) is the gradient's isotropic one, so a pair costs one exponential."""
+    nt = targets.shape[0]
+    ns = sources.shape[0]
+    sx = sources[:, 0].copy()
+    sy = sources[:, 1].copy()
+    sz = sources[:, 2].copy()
+    ar = strengths.real.copy()
+    ai = strengths.imag.copy()
+    kr = k.real
+    ki = k.imag
+    k2r = kr * kr - ki * ki
+    k2i = 2.0 * kr * ki
+    w = 1.0 / (omega * rho0)
+    u_out = np.empty((nt, 3), dtype=np.complex128)
+    g_out = np.empty((nt, 3, 3), dtype=np.complex128)
+    for i in prange(nt):
+        x0 = targets[i, 0]
+        x1 = targets[i, 1]
+        x2 = targets[i, 2]
+        sar = 0.0
+        sai = 0.0
+        u0r = 0.0
+        u0i = 0.0
+        u1r = 0.0
+        u1i = 0.0
+        u2r = 0.0
+        u2i = 0.0
+        b00r = 0.0
+        b00i = 0.0
+        b11r = 0.0
+        b11i = 0.0
+        b22r = 0.0
+        b22i = 0.0
+        b01r = 0.0
+        b01i = 0.0
+        b02r = 0.0
+        b02i = 0.0
+        b12r = 0.0
+        b12i = 0.0
+        for s in range(ns):
+            d0 = x0 - sx[s]
+            d1 = x1 - sy[s]
+            d2 = x2 - sz[s]
+            r2 = d0 * d0 + d1 * d1 + d2 * d2
+            r = math.sqrt(r2)
+            er, ei = _expmjkr(kr, ki, r)
+            inv = 1.0 / (r2 * r)
+            cr = (ar[s] * er - ai[s] * ei) * inv  # A e^{-jkr} / r^3
+            ci = (ar[s] * ei + ai[s] * er) * inv
+            pr = 1.0 - ki * r
+            pi = kr * r
+            fr = cr * pr - ci * pi  # A (1 + jkr) e^{-jkr} / r^3
+            fi = cr * pi + ci * pr
+            sar += fr
+            sai += fi
+            u0r += fr * d0
+            u0i += fi * d0
+            u1r += fr * d1
+            u1i += fi * d1
+            u2r += fr * d2
+            u2i += fi * d2
+            qr = (k2r * r2 - 3.0 + 3.0 * ki * r) / r2
+            qi = (k2i * r2 - 3.0 * kr * r) / r2
+            br = cr * qr - ci * qi
+            bi = cr * qi + ci * qr
+            b00r += br * d0 * d0
+            b00i += bi * d0 * d0
+            b11r += br * d1 * d1
+            b11i += bi * d1 * d1
+            b22r += br * d2 * d2
+            b22i += bi * d2 * d2
+            b01r += br * d0 * d1
+            b01i += bi * d0 * d1
+            b02r += br * d0 * d2
+            b02i += bi * d0 * d2
+            b12r += br * d1 * d2
+            b12i += bi * d1 * d2
+        u_out[i, 0] = complex(w * u0i, -w * u0r)
+        u_out[i, 1] = complex(w * u1i, -w * u1r)
+        u_out[i, 2] = complex(w * u2i, -w * u2r)
+        g_out[i, 0, 0] = complex(w * (sai + b00i), -w * (sar + b00r))
+        g_out[i, 1, 1] = complex(w * (sai + b11i), -w * (sar + b11r))
+        g_out[i, 2, 2] = complex(w * (sai + b22i), -w * (sar + b22r))
+        g01 = complex(w * b01i, -w * b01r)
+        g02 = complex(w * b02i, -w * b02r)
+        g12 = complex(w * b12i, -w * b12r)
+        g_out[i, 0, 1] = g01
+        g_out[i, 1, 0] = g01
+        g_out[i, 0, 2] = g02
+        g_out[i, 2, 0] = g02
+        g_out[i, 1, 2] = g12
+        g_out[i, 2, 1] = g12
+    return u_out, g_out
+
+
 @njit(cache=True)
 def sincos_array(x):
     """(sin, cos) of an array with the kernels' polynomial (for the accuracy test)."""
@@ -474,6 +630,22 @@ def velocity_gradient(targets, sources, strengths, k: complex, omega: float, rho
     """du_a/dx_b at ``targets`` (N, 3, 3) from point sources."""
     t, s = _points(targets, "targets"), _points(sources, "sources")
     return field_velocity_gradient(
+        t, s, _strengths(strengths, len(s)), _check_range(t, s, k), float(omega), float(rho0)
+    )
+
+
+def pressure_and_velocity(targets, sources, strengths, k: complex, omega: float, rho0: float):
+    """(p (N,), u (N, 3)) at ``targets`` in one pass (``field_pressure_velocity``)."""
+    t, s = _points(targets, "targets"), _points(sources, "sources")
+    return field_pressure_velocity(
+        t, s, _strengths(strengths, len(s)), _check_range(t, s, k), float(omega), float(rho0)
+    )
+
+
+def velocity_and_gradient(targets, sources, strengths, k: complex, omega: float, rho0: float):
+    """(u (N, 3), du_a/dx_b (N, 3, 3)) at ``targets`` in one pass (``field_velocity_and_gradient``)."""
+    t, s = _points(targets, "targets"), _points(sources, "sources")
+    return field_velocity_and_gradient(
         t, s, _strengths(strengths, len(s)), _check_range(t, s, k), float(omega), float(rho0)
     )
 

@@ -80,12 +80,25 @@ def _unit_normals(points: np.ndarray, normals) -> np.ndarray:
     return n / norm[:, None]
 
 
+def _pressure_and_velocity(field, points):
+    """(p, u) at points: in one pass where the field offers it (``DPSMField``), else two calls."""
+    if hasattr(field, "pressure_and_velocity"):
+        return field.pressure_and_velocity(points)
+    return field.pressure(points), field.velocity(points)
+
+
+def _velocity_and_gradient(field, points):
+    """(u, grad u) at points: in one pass where the field offers it, else two calls."""
+    if hasattr(field, "velocity_and_gradient"):
+        return field.velocity_and_gradient(points)
+    return field.velocity(points), field.velocity_gradient(points)
+
+
 def radiation_pressure(field, points, sound_speed: float | None = None) -> np.ndarray:
     """Langevin radiation pressure P_rad (N,) in Pa at ``points`` (eq. 2)."""
     points = np.atleast_2d(np.asarray(points, dtype=float))
     c = _sound_speed(field, sound_speed)
-    p = field.pressure(points)
-    u = field.velocity(points)
+    p, u = _pressure_and_velocity(field, points)
     rho0 = field.rho0
     # <p^2> = |p|^2/2, <u.u> = |u|^2/2
     return np.abs(p) ** 2 / (4.0 * rho0 * c * c) - 0.25 * rho0 * np.sum(np.abs(u) ** 2, axis=1)
@@ -99,29 +112,40 @@ def surface_divergence_slip(field, points, normals, curvature=None) -> np.ndarra
     """
     points = np.atleast_2d(np.asarray(points, dtype=float))
     n = _unit_normals(points, normals)
-    G = field.velocity_gradient(points)
+    if curvature is None:
+        return _divergence_of_slip(field.velocity_gradient(points), n)
+    u, G = _velocity_and_gradient(field, points)
+    return _divergence_of_slip(G, n, u, curvature)
+
+
+def _divergence_of_slip(G, n, u=None, curvature=None) -> np.ndarray:
+    """tr((I - n n) G) - kappa u_n from the velocity gradient (and velocity, with kappa)."""
     trace = np.einsum("kaa->k", G) - np.einsum("ka,kab,kb->k", n, G, n)
     if curvature is None:
         return trace
-    u_n = np.sum(field.velocity(points) * n, axis=1)
-    return trace - np.asarray(curvature, dtype=float) * u_n
+    return trace - np.asarray(curvature, dtype=float) * np.sum(u * n, axis=1)
+
+
+def _layer_depth(field, nu0: float) -> complex:
+    """sqrt(nu0/(j omega)) = delta/(1+j), delta = sqrt(2 nu0/omega): eq. 4's factor."""
+    if not nu0 > 0:
+        raise ValueError(f"nu0 (kinematic viscosity of the medium) must be > 0 (got {nu0!r})")
+    return np.sqrt(nu0 / (1j * field.omega))
 
 
 def boundary_layer_velocity(field, points, normals, nu0: float, curvature=None) -> np.ndarray:
     """Effective normal velocity v (N,) complex of eq. 4: sqrt(nu0/(j omega)) div_s u_t."""
-    if not nu0 > 0:
-        raise ValueError(f"nu0 (kinematic viscosity of the medium) must be > 0 (got {nu0!r})")
-    depth = np.sqrt(nu0 / (1j * field.omega))  # = delta/(1+j), delta = sqrt(2 nu0/omega)
-    return depth * surface_divergence_slip(field, points, normals, curvature)
+    return _layer_depth(field, nu0) * surface_divergence_slip(field, points, normals, curvature)
 
 
 def reynolds_shear(field, points, normals, nu0: float, curvature=None) -> np.ndarray:
     """Reynolds shear tau_R = -rho0 <v u_t> (N, 3) in Pa, tangential (eq. 3)."""
     points = np.atleast_2d(np.asarray(points, dtype=float))
     n = _unit_normals(points, normals)
-    u = field.velocity(points)
+    depth = _layer_depth(field, nu0)
+    u, G = _velocity_and_gradient(field, points)  # one pass over the sources for both
     u_t = u - np.sum(u * n, axis=1)[:, None] * n
-    v = boundary_layer_velocity(field, points, n, nu0, curvature)
+    v = depth * _divergence_of_slip(G, n, u, curvature)  # eq. 4
     return -0.5 * field.rho0 * np.real(v[:, None] * np.conj(u_t))
 
 

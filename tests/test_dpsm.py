@@ -192,7 +192,8 @@ def test_local_expansion_is_the_sum_over_every_source_at_the_drop(coarse_f1_solv
     points = sphere_surface(centre + [5e-5, 0.0, 1e-4], SCENE.drop.radius, 800).points
     assert fld.local is not None and fld.local.contains(points) and fld.local.contains(drop.points)
     local = (fld.pressure(points), fld.velocity(points), fld.velocity_gradient(points))
-    # the fused passes the stresses use give the same numbers (one exponential per pair)
+    # the fused passes the stresses use give the same numbers (one exponential per pair): only
+    # the order of the sums differs, n_s eps ~ 1e-13 of the largest term; 1e-12 of the max
     fused = (*fld.pressure_and_velocity(points), fld.velocity_and_gradient(points)[1])
     assert max(_relative(a, b) for a, b in zip(fused, local)) <= 1e-12
     kept, fld.local = fld.local, None  # the same field as the sum over every source

@@ -273,140 +273,6 @@ def field_pressure(targets, sources, strengths, k):
 
 
 @njit(**_FIELD)
-def field_velocity(targets, sources, strengths, k, omega, rho0):
-    """u(x_i) = -grad p / (j omega rho0)  (eq. 6, full vector), (n_t, 3)."""
-    nt = targets.shape[0]
-    ns = sources.shape[0]
-    sx = sources[:, 0].copy()
-    sy = sources[:, 1].copy()
-    sz = sources[:, 2].copy()
-    ar = strengths.real.copy()
-    ai = strengths.imag.copy()
-    kr = k.real
-    ki = k.imag
-    w = 1.0 / (omega * rho0)
-    out = np.empty((nt, 3), dtype=np.complex128)
-    for i in prange(nt):
-        x0 = targets[i, 0]
-        x1 = targets[i, 1]
-        x2 = targets[i, 2]
-        u0r = 0.0
-        u0i = 0.0
-        u1r = 0.0
-        u1i = 0.0
-        u2r = 0.0
-        u2i = 0.0
-        for s in range(ns):
-            d0 = x0 - sx[s]
-            d1 = x1 - sy[s]
-            d2 = x2 - sz[s]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            r = math.sqrt(r2)
-            er, ei = _expmjkr(kr, ki, r)
-            pr = 1.0 - ki * r
-            pi = kr * r
-            inv = 1.0 / (r2 * r)
-            wr = (pr * er - pi * ei) * inv  # (1 + jkr) e^{-jkr} / r^3
-            wi = (pr * ei + pi * er) * inv
-            fr = ar[s] * wr - ai[s] * wi  # A_s * w
-            fi = ar[s] * wi + ai[s] * wr
-            u0r += fr * d0
-            u0i += fi * d0
-            u1r += fr * d1
-            u1i += fi * d1
-            u2r += fr * d2
-            u2i += fi * d2
-        # times 1/(j omega rho0) = -j w:  (x + j y)(-j w) = w y - j w x
-        out[i, 0] = complex(w * u0i, -w * u0r)
-        out[i, 1] = complex(w * u1i, -w * u1r)
-        out[i, 2] = complex(w * u2i, -w * u2r)
-    return out
-
-
-@njit(**_FIELD)
-def field_velocity_gradient(targets, sources, strengths, k, omega, rho0):
-    """G[i, a, b] = du_a/dx_b at x_i, (n_t, 3, 3). Symmetric (u is a gradient field)."""
-    nt = targets.shape[0]
-    ns = sources.shape[0]
-    sx = sources[:, 0].copy()
-    sy = sources[:, 1].copy()
-    sz = sources[:, 2].copy()
-    ar = strengths.real.copy()
-    ai = strengths.imag.copy()
-    kr = k.real
-    ki = k.imag
-    k2r = kr * kr - ki * ki  # k^2 = k2r + j k2i
-    k2i = 2.0 * kr * ki
-    w = 1.0 / (omega * rho0)
-    out = np.empty((nt, 3, 3), dtype=np.complex128)
-    for i in prange(nt):
-        x0 = targets[i, 0]
-        x1 = targets[i, 1]
-        x2 = targets[i, 2]
-        # accumulate the isotropic sum (a) and the six entries of sum b d d^T
-        sar = 0.0
-        sai = 0.0
-        b00r = 0.0
-        b00i = 0.0
-        b11r = 0.0
-        b11i = 0.0
-        b22r = 0.0
-        b22i = 0.0
-        b01r = 0.0
-        b01i = 0.0
-        b02r = 0.0
-        b02i = 0.0
-        b12r = 0.0
-        b12i = 0.0
-        for s in range(ns):
-            d0 = x0 - sx[s]
-            d1 = x1 - sy[s]
-            d2 = x2 - sz[s]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            r = math.sqrt(r2)
-            er, ei = _expmjkr(kr, ki, r)
-            inv = 1.0 / (r2 * r)
-            cr = (ar[s] * er - ai[s] * ei) * inv  # A e^{-jkr} / r^3
-            ci = (ar[s] * ei + ai[s] * er) * inv
-            # isotropic factor (1 + j k r)
-            pr = 1.0 - ki * r
-            pi = kr * r
-            sar += cr * pr - ci * pi
-            sai += cr * pi + ci * pr
-            # anisotropic factor (k^2 r^2 - 3 - 3 j k r) / r^2
-            qr = (k2r * r2 - 3.0 + 3.0 * ki * r) / r2
-            qi = (k2i * r2 - 3.0 * kr * r) / r2
-            br = cr * qr - ci * qi
-            bi = cr * qi + ci * qr
-            b00r += br * d0 * d0
-            b00i += bi * d0 * d0
-            b11r += br * d1 * d1
-            b11i += bi * d1 * d1
-            b22r += br * d2 * d2
-            b22i += bi * d2 * d2
-            b01r += br * d0 * d1
-            b01i += bi * d0 * d1
-            b02r += br * d0 * d2
-            b02i += bi * d0 * d2
-            b12r += br * d1 * d2
-            b12i += bi * d1 * d2
-        # times -j w
-        out[i, 0, 0] = complex(w * (sai + b00i), -w * (sar + b00r))
-        out[i, 1, 1] = complex(w * (sai + b11i), -w * (sar + b11r))
-        out[i, 2, 2] = complex(w * (sai + b22i), -w * (sar + b22r))
-        g01 = complex(w * b01i, -w * b01r)
-        g02 = complex(w * b02i, -w * b02r)
-        g12 = complex(w * b12i, -w * b12r)
-        out[i, 0, 1] = g01
-        out[i, 1, 0] = g01
-        out[i, 0, 2] = g02
-        out[i, 2, 0] = g02
-        out[i, 1, 2] = g12
-        out[i, 2, 1] = g12
-    return out
-
-
-@njit(**_FIELD)
 def field_pressure_velocity(targets, sources, strengths, k, omega, rho0):
     """p (n_t,) and u (n_t, 3) together: one complex exponential per pair serves both (the
     radiation pressure of eq. 2 needs both at the same points)."""
@@ -619,19 +485,14 @@ def pressure(targets, sources, strengths, k: complex) -> np.ndarray:
 
 
 def velocity(targets, sources, strengths, k: complex, omega: float, rho0: float) -> np.ndarray:
-    """u at ``targets`` (N, 3) from point sources (eq. 6)."""
-    t, s = _points(targets, "targets"), _points(sources, "sources")
-    return field_velocity(
-        t, s, _strengths(strengths, len(s)), _check_range(t, s, k), float(omega), float(rho0)
-    )
+    """u at ``targets`` (N, 3) from point sources (eq. 6).  The pass that gives p with it: the
+    pressure's two extra sums cost next to nothing beside the exponential."""
+    return pressure_and_velocity(targets, sources, strengths, k, omega, rho0)[1]
 
 
 def velocity_gradient(targets, sources, strengths, k: complex, omega: float, rho0: float) -> np.ndarray:
-    """du_a/dx_b at ``targets`` (N, 3, 3) from point sources."""
-    t, s = _points(targets, "targets"), _points(sources, "sources")
-    return field_velocity_gradient(
-        t, s, _strengths(strengths, len(s)), _check_range(t, s, k), float(omega), float(rho0)
-    )
+    """du_a/dx_b at ``targets`` (N, 3, 3) from point sources (the pass that gives u with it)."""
+    return velocity_and_gradient(targets, sources, strengths, k, omega, rho0)[1]
 
 
 def pressure_and_velocity(targets, sources, strengths, k: complex, omega: float, rho0: float):

@@ -62,6 +62,10 @@ def spread_surface_forces(x, surf_idx, points, forces, ptr, idx, re):
     m = np.zeros((4, 4))
     v = np.zeros(4)
     c = np.zeros(4)
+    most = 1
+    for k in range(ns):
+        most = max(most, ptr[surf_idx[k] + 1] - ptr[surf_idx[k]] + 1)
+    om = np.empty(most)  # the weights of one particle's neighbourhood, used by both passes
     # serial: a particle receives forces from several surface particles
     for k in range(ns):
         i = surf_idx[k]
@@ -69,19 +73,18 @@ def spread_surface_forces(x, surf_idx, points, forces, ptr, idx, re):
         cnt = ptr[i + 1] - ptr[i] + 1
         for q in range(cnt):
             j = i if q == 0 else idx[ptr[i] + q - 1]
-            om = _spread_weight(x, i, j, re, q)
+            om[q] = _spread_weight(x, i, j, re, q)
             v[0] = 1.0
             v[1] = x[j, 0] - points[k, 0]
             v[2] = x[j, 1] - points[k, 1]
             v[3] = x[j, 2] - points[k, 2]
             for a in range(4):
                 for b in range(a + 1):
-                    m[a, b] += om * v[a] * v[b]
+                    m[a, b] += om[q] * v[a] * v[b]
         _cholesky_solve_e1(m, c)
         for q in range(cnt):
             j = i if q == 0 else idx[ptr[i] + q - 1]
-            om = _spread_weight(x, i, j, re, q)
-            phi = om * (
+            phi = om[q] * (
                 c[0]
                 + c[1] * (x[j, 0] - points[k, 0])
                 + c[2] * (x[j, 1] - points[k, 1])

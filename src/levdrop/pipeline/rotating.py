@@ -121,7 +121,7 @@ def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png) -> None:
                 "-",
                 "rotating",
                 None,
-                1.0,
+                None,
                 f"Σ0 = {o.bond:g}, a/{o.coarse:g} → a/{o.fine:g}",
             )
         )

@@ -79,6 +79,21 @@ def test_lobe_fit_recovers_two_modes_and_an_offset():
     assert fit["misfit"] < 1e-8
 
 
+def test_lobe_envelope_rate_is_the_slow_waves_real_part():
+    """|w| of a slow wave turning at 2 Omega with a fast one decayed by 10 ms: the slope of
+    ln |w| from 10 ms on is the slow wave's growth rate, to the fast wave's residue: at 10 ms it
+    is 0.02 exp(-3.5) / 0.035 = 1.7 % of |w| and gone 3 ms later, which can tilt a 30 ms fit of
+    ln |w| by at most 0.017 / 0.03 s = 0.6 1/s (measured 0.07); a series that ends before the
+    window is refused."""
+    t = np.linspace(0.0, 0.04, 401)
+    slow, fast = 14.7 + 710.0j, -350.0 - 30.0j
+    w = 0.03 * np.exp(slow * t) + 0.02 * np.exp(fast * t)
+    assert rs.lobe_envelope_rate(t, w) == pytest.approx(14.7, abs=0.6)
+    assert rs.lobe_envelope_rate(t, 0.03 * np.exp((-16.3 + 716j) * t)) == pytest.approx(-16.3, rel=1e-9)
+    with pytest.raises(ValueError, match="envelope"):
+        rs.lobe_envelope_rate(t[:50], w[:50])
+
+
 def test_the_models_lab_rates_at_rest_and_spinning():
     # at rest the two rates are the l = 2 pair -D/2M +- i sqrt(K/M - ...): complex conjugates
     r0 = rs.lobe_rates_theory(0.0, A, RHO, SIGMA, 2e-5)
@@ -153,6 +168,7 @@ def _row(bond, ratio, error):
         "finite": True,
         "steps": 100 * int(ratio),
         "wall_seconds": 0.5 * ratio,
+        "cpu_seconds": 0.4 * ratio**4,
     }
 
 
@@ -193,6 +209,42 @@ def test_pipeline_study_outputs_from_its_points(tmp_path):
     drifting = dataclasses.replace(ms["rotating_L_drift_s0.1_a6"], value=0.01)
     _, failures = gate([drifting], bands)
     assert any(f.startswith("rotating_L_drift_s0.1_a6") for f in failures)
+
+
+def test_the_study_is_a_stage_of_the_accuracy_tables(tmp_path):
+    """With --config rotating=true the points are the stage `rotating` of the accuracy-vs-cost
+    summary: the shared columns, one series per Sigma0, the cheapest spacing per target ranked by
+    CPU time, and the power fit of the error in l0/a.  Synthetic errors 0.09 (6 / ratio)^p: the
+    fit returns p exactly; 10 % is reached first at a/6 (0.09), 3 % at a/12 only for p = 2
+    (0.0225; p = 1 gives 0.045 there), 1 % nowhere."""
+    from levdrop import io
+    from levdrop.pipeline import rotating as pr
+    from levdrop.pipeline.accuracy import summary_outputs
+    from levdrop.validation.accuracy import COLUMNS
+
+    rows = []
+    for bond, p in ((0.1, 1.0), (0.2, 2.0)):
+        for ratio in (6, 8, 12):
+            path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
+            io.write_json(path, _row(bond, ratio, -0.09 * (6 / ratio) ** p))
+            rows.append(path)
+    acc = tmp_path / "accuracy_rotating.csv"
+    pr.rotating_outputs(rows, tmp_path / "t.csv", tmp_path / "m.json", tmp_path / "f.png", acc)
+    t = pd.read_csv(acc)
+    assert list(t.columns[: len(COLUMNS)]) == COLUMNS and set(t.stage) == {"rotating"}
+    assert np.all(t.error > 0) and t.cpu_seconds.max() == pytest.approx(0.4 * 12**4)
+    out = {k: tmp_path / f"{k}.csv" for k in ("summary", "orders")}
+    fig = tmp_path / "accuracy_rotating.png"
+    summary_outputs([acc], out["summary"], out["orders"], tmp_path / "am.json", {"rotating": fig}, "test")
+    orders = pd.read_csv(out["orders"]).set_index("series")
+    assert orders.loc["Σ0 0.1", "measured"] == pytest.approx(1.0, rel=1e-9)
+    assert orders.loc["Σ0 0.2", "measured"] == pytest.approx(2.0, rel=1e-9)
+    assert set(orders.theory) == {1.0}
+    summ = pd.read_csv(out["summary"])
+    got = {(r.reference.split("Σ0 ")[1], r.target): r.setting for r in summ.itertuples()}
+    assert got[("0.1", 0.1)] == "a/6, Σ0 0.1" and got[("0.2", 0.03)] == "a/12, Σ0 0.2"
+    assert got[("0.1", 0.03)] == "not reached" and got[("0.2", 0.01)] == "not reached"
+    assert fig.stat().st_size > 10_000
 
 
 def test_convergence_orders_skip_a_sign_change():

@@ -13,6 +13,9 @@ ACC_RUNS = f"{ACC_DIR}/runs"
 ACC_SCENE = "data/scenes/article_a1p0.yaml"
 ACC_STAGES = ["dpsm_walls", "dpsm_drop", "kwave", "mps", "coupled"]
 ACC_TABLES = [f"{ACC_DIR}/{s}.csv" for s in ACC_STAGES]
+if ROTATING:  # the spinning drop's spacings, written by rotating_table (rotating.smk)
+    ACC_STAGES.append("rotating")
+    ACC_TABLES.append("results/rotating/accuracy_rotating.csv")
 MPS_POINTS = {mps_run_name(*p): p for p in mps_points(ACC)}
 COUPLED_POINTS = {coupled_run_name(*p): p for p in coupled_points(ACC)}
 MPS_SCENES = {"osc": "data/scenes/mps_l2_oscillation.yaml", "static": "data/scenes/mps_static_drop.yaml",

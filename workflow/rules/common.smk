@@ -28,6 +28,9 @@ CASES = config["cases"]
 RUNS = PROF["coupled_runs"]
 ARTICLE = "data/reference/article.yaml"
 TOLERANCES = "data/reference/tolerances.yaml"
+# the spinning-drop study in the report and the accuracy tables (`--config rotating=true`;
+# snakemake passes the value as the string "true", the schema accepts both spellings)
+ROTATING = str(config.get("rotating", False)).lower() == "true"
 
 # what each rule file contributes to the report: metrics JSON, figures, tables, benchmarks
 REPORT_METRICS = []

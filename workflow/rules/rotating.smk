@@ -22,8 +22,8 @@ rule rotating_point:
         end_time=ROT["end_time"],
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=2000,  # an a/16 point: 17 138 particles
+        runtime=15,
     log:
         "results/logs/rotating_point_s{bond}_a{ratio}.log",
     benchmark:
@@ -39,6 +39,7 @@ rule rotating_table:
     output:
         table="results/rotating/rotating_study.csv",
         metrics="results/rotating/rotating_metrics.json",
+        accuracy="results/rotating/accuracy_rotating.csv",  # its stage of the accuracy tables
         fig=report("results/rotating/rotating_aspect_ratio.png", caption="../report/rotating.rst", category="Spinning drop"),
     threads: 1
     resources:
@@ -58,7 +59,7 @@ rule rotating_all:
         "results/rotating/rotating_aspect_ratio.png",
 
 
-if str(config.get("rotating", False)).lower() == "true":
+if ROTATING:
     REPORT_METRICS.append("results/rotating/rotating_metrics.json")
     REPORT_TABLES["rotating"] = "results/rotating/rotating_study.csv"
     REPORT_FIGURES["rotating"] = "results/rotating/rotating_aspect_ratio.png"

@@ -5,5 +5,11 @@ from levdrop.pipeline.rotating import rotating_outputs
 
 sm = snakemake  # noqa: F821
 run_logged(
-    sm.log[0], rotating_outputs, list(sm.input.rows), sm.output.table, sm.output.metrics, sm.output.fig
+    sm.log[0],
+    rotating_outputs,
+    list(sm.input.rows),
+    sm.output.table,
+    sm.output.metrics,
+    sm.output.fig,
+    sm.output.accuracy,
 )

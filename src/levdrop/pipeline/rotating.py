@@ -47,6 +47,8 @@ def study_table(row_jsons: Sequence[str | Path]) -> pd.DataFrame:
     rows = [io.read_json(p) for p in row_jsons]
     if not rows:
         raise ValueError("the spinning-drop study has no points (profile rotating.bonds / ratios)")
+    for r in rows:  # a row written before the study recorded its CPU time
+        r.setdefault("cpu_seconds", math.nan)
     cols = [
         "bond",
         "spacing_ratio",
@@ -61,6 +63,7 @@ def study_table(row_jsons: Sequence[str | Path]) -> pd.DataFrame:
         "finite",
         "steps",
         "wall_seconds",
+        "cpu_seconds",
     ]
     return pd.DataFrame(rows)[cols].sort_values(["bond", "spacing_ratio"]).reset_index(drop=True)
 
@@ -79,20 +82,59 @@ def convergence_orders(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out, columns=["bond", "coarse", "fine", "order"])
 
 
+# what the accuracy tables say of the study's points (``validation.accuracy``'s shared format)
+ACCURACY_REFERENCE = "rotating equilibrium (Chandrasekhar 1965), Σ0 {bond:g}"
+ACCURACY_METRIC = "|relative error of H − 1| (second moments) at the run's settled Σ"
+
+
+def accuracy_table(table: pd.DataFrame) -> pd.DataFrame:
+    """The study's points as the stage ``rotating`` of the accuracy-vs-cost tables
+    (``validation.accuracy``: knob particle_spacing, x = l0/a, one series and one reference per
+    Sigma0, the error |H - 1 error|, the run's wall and CPU seconds).  No point is the study's
+    default: the spinning drop has no production setting, the summary says which spacing reaches
+    each target at each Sigma0 and at what cost."""
+    from ..validation.accuracy import ordered
+
+    rows = []
+    for r in table.itertuples():
+        rows.append(
+            {
+                "stage": "rotating",
+                "knob": "particle_spacing",
+                "series": f"Σ0 {r.bond:g}",
+                "setting": f"a/{r.spacing_ratio:g}, Σ0 {r.bond:g}",
+                "label": f"a/{r.spacing_ratio:g}",
+                "x": 1.0 / float(r.spacing_ratio),
+                "reference": ACCURACY_REFERENCE.format(bond=r.bond),
+                "metric": ACCURACY_METRIC,
+                "error": abs(float(r.H_minus_1_error)),
+                "wall_seconds": float(r.wall_seconds),
+                "is_default": False,
+                "cpu_seconds": float(r.cpu_seconds),
+                "particles": int(r.particles),
+                "steps": int(r.steps),
+            }
+        )
+    return ordered(pd.DataFrame(rows))
+
+
 def _material(drop) -> dict:
     """The figure's spin-rate axis: the study scene's drop."""
     m = drop.material
     return {"radius": drop.radius, "density": m.density, "surface_tension": m.surface_tension}
 
 
-def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png) -> None:
-    """The study's table, metrics and figure from its points' rows."""
+def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png, accuracy_csv=None) -> None:
+    """The study's table, metrics and figure from its points' rows; with ``accuracy_csv`` also
+    its stage table of the accuracy-vs-cost summary (``accuracy_table``)."""
     from ..scene import load_scene
     from ..validation.rotating_drop import bifurcation_bond, theory_curve
     from ..validation.rotating_study import SCENE
 
     table = study_table(row_jsons)
     io.write_csv(table_csv, table)
+    if accuracy_csv is not None:
+        io.write_csv(accuracy_csv, accuracy_table(table))
     metrics = []
     for r in table.itertuples():
         tag = point_tag(r.bond, r.spacing_ratio)

@@ -5,7 +5,8 @@ Every stage (``accuracy_acoustic``: DPSM walls and drop, k-Wave; ``accuracy_drop
 the coupled run) writes one long table (a pandas DataFrame, one row per setting and
 reference) in this shared format, so that the same summary, fits and figure serve all:
 
-    stage         "dpsm_walls", "dpsm_drop", "kwave", "mps", "coupled"
+    stage         "dpsm_walls", "dpsm_drop", "kwave", "mps", "coupled" (and "rotating",
+                  the spinning drop's spacings, ``pipeline.rotating.accuracy_table``)
     knob          the scene key (or solver setting) the series varies, e.g. "wall_source_spacing"
     series        the settings held fixed along that series, e.g. "r_s 4.5 mm, q 2"
     setting       the full setting in words, unique within a stage ("h 4 mm, r_s 4.5 mm, q 2")
@@ -307,6 +308,17 @@ FIT_SPECS: list[FitSpec] = [
         "order 1: the tractions are held constant over an interval (a first-order splitting)",
     ),
     FitSpec("coupled", "particle_spacing", "power", "l0/a", 1.0, "order 1, as the MPS stage"),
+    # the spinning drop (pipeline.rotating, with --config rotating=true)
+    FitSpec(
+        "rotating",
+        "particle_spacing",
+        "power",
+        "l0/a",
+        1.0,
+        "order 1, as the MPS stage: the error sits in the surface layer's discrete hydrostatics "
+        "(paper/rotating.md section 13); where the error changes sign between spacings (Σ0 0.1) "
+        "the fit of |error| means nothing",
+    ),
 ]
 
 

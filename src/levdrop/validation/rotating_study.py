@@ -105,14 +105,16 @@ def run_point(
     if end_time is not None:
         keys["numerics.end_time"] = end_time
     scene = load_scene(SCENE, keys)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     metrics = run_scene(scene, out_dir, progress=progress)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     ts = pd.read_csv(Path(out_dir) / "timeseries.csv")
     row = {"bond": bond, "spacing_ratio": spacing_ratio, "particles": int(metrics["n_particles"])}
     d = scene.drop
     row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension))
-    row.update(steps=int(metrics["steps"]), wall_seconds=wall)
+    # the process CPU time beside the wall time: the accuracy tables rank by it (a point's wall
+    # time varies with what else runs on the 2 cores, ``validation.accuracy.with_cost``)
+    row.update(steps=int(metrics["steps"]), wall_seconds=wall, cpu_seconds=cpu)
     if scene.drop.initial.deformation_m2:
         row.update(
             judge_lobes(
@@ -172,6 +174,23 @@ def fit_lobe_rates(t: np.ndarray, w: np.ndarray, guess) -> dict:
 LOBE_FIT_START = 1.0e-3
 
 
+# the envelope's window: from 10 ms on, when the fast (retrograde) wave, damped at ~350 1/s at
+# 50 cSt, has fallen by e^-3.5 and |w| is the slow (prograde) wave alone
+LOBE_ENVELOPE_START = 1.0e-2
+
+
+def lobe_envelope_rate(t: np.ndarray, w: np.ndarray, start: float = LOBE_ENVELOPE_START) -> float:
+    """The growth rate [1/s] of the two-lobed amplitude's envelope: the least-squares slope of
+    ln |w| from ``start`` on.  The sign of the slow wave's real part — the bifurcation's test —
+    without the two-exponential fit, which is ill-posed once the fast wave has decayed (its
+    misfit is 3-10 % at 50 cSt: paper/rotating.md section 17)."""
+    t = np.asarray(t, float)
+    keep = t >= start
+    if keep.sum() < 3:
+        raise ValueError(f"the series needs rows after t = {start} s for the lobes' envelope")
+    return float(np.polyfit(t[keep], np.log(np.abs(np.asarray(w)[keep])), 1)[0])
+
+
 def judge_lobes(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, nu: float) -> dict:
     """The m = 2 mode of a seeded run against the Ritz model at the run's own mean Omega."""
     omega = float(REV * ts["omega_z"].mean())
@@ -192,6 +211,7 @@ def judge_lobes(ts: pd.DataFrame, radius: float, density: float, surface_tension
         "decay_ratio_retrograde": s[0].real / r[0].real,
         "decay_ratio_prograde": s[1].real / r[1].real,
         "lobe_fit_misfit": fit["misfit"],
+        "envelope_rate": lobe_envelope_rate(ts["t"].to_numpy(), lobe_amplitude(ts)),
     }
 
 
@@ -203,7 +223,8 @@ def format_lobes(r: dict) -> str:
         f"{r['theory_prograde'].real:+.1f}{r['theory_prograde'].imag:+.1f}i) 1/s; frequency errors "
         f"{100 * r['frequency_error_retrograde']:+.2f} / {100 * r['frequency_error_prograde']:+.2f} %, "
         f"splitting {100 * r['splitting_error']:+.2f} %, decay / model {r['decay_ratio_retrograde']:.2f} / "
-        f"{r['decay_ratio_prograde']:.2f}, fit misfit {r['lobe_fit_misfit']:.3f}"
+        f"{r['decay_ratio_prograde']:.2f}, fit misfit {r['lobe_fit_misfit']:.3f}; envelope "
+        f"{r['envelope_rate']:+.1f} 1/s from {1e3 * LOBE_ENVELOPE_START:g} ms on"
     )
 
 

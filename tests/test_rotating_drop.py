@@ -226,6 +226,39 @@ def test_time_to_reach_the_bifurcation_and_time_step_limits():
         rd.equilibrium_shape(0.6)
 
 
+AIR_VISCOSITY = 1.29 * 15.1e-6  # Pa s: the article scene's air (rho nu), the Stokes drag's eta0
+
+
+def test_spin_up_against_the_air_drag_stops_below_the_bifurcation():
+    """The drag-limited spin-up (the article's drive against Stokes rotational drag).
+    Terminal spin T / D exactly (torque I_s 2 pi alpha, drag 8 pi eta a^3); a weak drive (the
+    drop stays a sphere, I = I_s) follows the closed form Omega_inf (1 - exp(-t / tau)) to the
+    interpolation's error (I tabulated, 1e-6); a strong one flattens the drop, whose larger I
+    makes it spin up more slowly than that (same T and D); the article's 8-10 rev/s^2 end at
+    Sigma_inf = 0.12-0.18, below the bifurcation (time inf), and a drive that passes it
+    reaches it in a time between the sphere's (I_s, a lower bound) and infinity."""
+    a, rho, sigma = 1.0e-3, 1260.0, 0.0634
+    i_s = rd.SPHERE_INERTIA * rho * a**5
+    drag = 8 * math.pi * AIR_VISCOSITY * a**3
+    t = np.linspace(0.0, 15.0, 16)
+    weak = rd.drag_limited_spin_up(0.05, a, rho, sigma, AIR_VISCOSITY, t)
+    assert weak["omega_terminal"] == pytest.approx(i_s * 2 * math.pi * 0.05 / drag, rel=1e-12)
+    assert weak["tau_sphere"] == pytest.approx(i_s / drag, rel=1e-12)
+    exact = weak["omega_terminal"] * (1 - np.exp(-t / weak["tau_sphere"]))
+    assert np.max(np.abs(weak["omega"] - exact)) < 1e-6 * weak["omega_terminal"]
+    for alpha, lo, hi in ((8.0, 0.11, 0.12), (10.0, 0.18, 0.19)):
+        r = rd.drag_limited_spin_up(alpha, a, rho, sigma, AIR_VISCOSITY, t)
+        assert lo < r["bond_terminal"] < hi and r["time_to_bifurcation"] == math.inf
+        sphere = r["omega_terminal"] * (1 - np.exp(-t / r["tau_sphere"]))
+        assert np.all(r["omega"][1:] < sphere[1:]) and np.all(np.diff(r["omega"]) > 0)
+    fast = rd.drag_limited_spin_up(20.0, a, rho, sigma, AIR_VISCOSITY, t)
+    om_b = rd.angular_velocity(rd.bifurcation_bond(), a, rho, sigma)
+    t_sphere = -fast["tau_sphere"] * math.log(1 - om_b / fast["omega_terminal"])
+    assert t_sphere < fast["time_to_bifurcation"] < math.inf
+    with pytest.raises(SceneError, match="air_viscosity"):
+        rd.drag_limited_spin_up(8.0, a, rho, sigma, 0.0, t)
+
+
 def test_figure_renders(tmp_path):
     from levdrop.figures.rotating import aspect_ratio_figure
     from levdrop.io import save_figure

@@ -1054,6 +1054,94 @@ def time_to_bond(bond: float, alpha: float, radius: float, density: float, surfa
     }
 
 
+def drag_limited_spin_up(
+    alpha: float,
+    radius: float,
+    density: float,
+    surface_tension: float,
+    air_viscosity: float,
+    times,
+    bonds_table=None,
+) -> dict:
+    """Quasi-static spin-up of the drop under the article's drive against the Stokes rotational
+    drag of the air: d(I Omega)/dt = T - D Omega, T = I_sphere 2 pi alpha (the torque that gives
+    the sphere alpha rev/s^2, Fig. 11), D = 8 pi eta_air a^3 (the drag of a sphere spinning in
+    Stokes flow, the scene's ``air_drag: stokes``), I = I(Sigma(Omega)) the equilibrium's moment
+    of inertia (the drop flattens as it spins; quasi-static because the spin-up takes seconds and
+    the shape settles in a^2/nu = 50 ms).
+
+    The terminal spin Omega_inf = T / D does not depend on I: the drop stops at
+    Sigma_inf = rho Omega_inf^2 a^3 / (8 sigma); below the two-lobed bifurcation (0.3135) it
+    never gets there.  Left out: the drag and the acoustic torque of the flattened shape, and the
+    drag's growth beyond Stokes (Re = Omega a^2 / nu_air ~ 15 at Omega_inf).  ``times`` [s]:
+    where Omega(t) is returned (integrated from rest); ``bonds_table``: the Sigma grid on which
+    I(Sigma) is tabulated (default 0 .. min(Sigma_inf, 0.55) in 25 steps).
+    Returns omega_terminal, bond_terminal, tau_sphere (= I_sphere / D), time_to_bifurcation (the
+    time to reach the two-lobed bifurcation, inf when Sigma_inf is below it), times, omega, bond.
+    Omega is tabulated up to Sigma 0.55 (the axisymmetric branch): past the bifurcation the
+    returned Omega(t) is that branch's, which the drop leaves."""
+    if not alpha > 0:
+        raise SceneError("alpha", f"must be > 0 (rev/s^2), got {alpha}")
+    if not air_viscosity > 0:
+        raise SceneError("air_viscosity", f"must be > 0 (Pa s), got {air_viscosity}")
+    i_sphere = SPHERE_INERTIA * density * radius**5
+    torque = i_sphere * 2.0 * math.pi * alpha
+    drag = 8.0 * math.pi * air_viscosity * radius**3
+    om_inf = torque / drag
+    bond_inf = bond_number(om_inf, radius, density, surface_tension)
+    if bonds_table is None:
+        bonds_table = np.linspace(0.0, min(bond_inf, 0.55), 26)
+    ratio = np.array([equilibrium_shape(float(b)).inertia_ratio for b in bonds_table])
+    om_table = np.array([angular_velocity(float(b), radius, density, surface_tension) for b in bonds_table])
+    # L = I(Omega) Omega is monotone in Omega on the branch below its fold: integrate L, invert
+    ang = i_sphere * ratio * om_table
+
+    def omega_of(L):
+        return float(np.interp(L, ang, om_table))
+
+    t = np.asarray(times, float)
+
+    def rhs(_, y):
+        return [torque - drag * omega_of(y[0])]
+
+    sol = solve_ivp(
+        rhs, (0.0, float(t.max())), [0.0], t_eval=t, rtol=1e-10, atol=1e-20, max_step=i_sphere / drag / 50.0
+    )
+    omega = np.array([omega_of(L) for L in sol.y[0]])
+    bif = bifurcation_bond()
+    t_bif = math.inf
+    if bond_inf > bif:  # dt = dL / (T - D Omega(L)), from rest to the bifurcation's L
+        l_bif = (
+            i_sphere
+            * equilibrium_shape(bif).inertia_ratio
+            * angular_velocity(bif, radius, density, surface_tension)
+        )
+
+        def reached(_, y):
+            return y[0] - l_bif
+
+        reached.terminal = True
+        run = solve_ivp(
+            rhs,
+            (0.0, 100.0 * i_sphere / drag),
+            [0.0],
+            events=reached,
+            rtol=1e-10,
+            atol=1e-20,
+            max_step=i_sphere / drag / 50.0,
+        )
+        t_bif = float(run.t_events[0][0])
+    return {
+        "omega_terminal": om_inf,
+        "bond_terminal": bond_inf,
+        "tau_sphere": i_sphere / drag,
+        "time_to_bifurcation": t_bif,
+        "times": t,
+        "omega": omega,
+        "bond": np.array([bond_number(o, radius, density, surface_tension) for o in omega]),
+    }
+
+
 def mps_time_step_limits(
     radius: float,
     spacing: float,

@@ -206,6 +206,7 @@ class Numerics:
     end_time: float
     snapshot_interval: float
     max_aspect_ratio: float = 3.0
+    coupling_scheme: str = "held"  # fluid/run.py: held (the article's) or midpoint
 
 
 @dataclass(frozen=True)
@@ -611,6 +612,7 @@ def _build(d: dict, source: str) -> Scene:
         float(n["end_time"]),
         float(n["snapshot_interval"]),
         float(n["max_aspect_ratio"]),
+        n["coupling_scheme"],
     )
     scene = Scene(
         name=d["name"],

@@ -295,6 +295,11 @@ def _interval(scene, params, drop, held, provider, rows, end, split: StageTimer 
         with split.stage("tractions"):
             sidx, points = geo.surface_index, geo.surface_points
             areas, _ = drop.surface_element_areas(points, sidx)  # the step's cached triangulation
+            if scene.numerics.coupling_scheme == "midpoint":
+                # the tractions held over [t, t + span] are those of the drop at t + span/2 (its
+                # surface moved on with its velocity): the held scheme's lag of half an interval,
+                # which feeds the drop's swing in the trap, is gone to first order
+                points = points + 0.5 * span * drop.u[sidx]
             held.refresh(drop.t, SurfacePoints(points, geo.normals, areas, np.full(len(sidx), -1)), sidx)
     for _ in range(n_here):
         info = drop.step(dt_here, held if held is not None else provider)

@@ -190,6 +190,12 @@ properties:
           # null: a fresh search every step; fluid/neighbours.py
           neighbour_skin: {type: [number, "null"], minimum: 0, default: 0.1}
       coupling_interval: {type: number, exclusiveMinimum: 0, default: 2.0e-4}   # s (article "dt")
+      # where DPSM sees the drop at each coupling: held (the article's: the drop at the interval's
+      # start, its tractions held over the interval; a lag of half an interval, which pumps the
+      # drop's vertical swing in the trap at ~omega^2 interval / 2, measurable over seconds) or
+      # midpoint (the surface moved on by half an interval with its velocity: no first-order lag);
+      # fluid/run.py, paper/rotating.md section 17
+      coupling_scheme: {enum: [held, midpoint], default: held}
       # > 0: a run of zero duration computes nothing (and would look complete)
       end_time: {type: number, exclusiveMinimum: 0, default: 0.05}             # s
       snapshot_interval: {type: number, exclusiveMinimum: 0, default: 5.0e-3}  # s

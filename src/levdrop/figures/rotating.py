@@ -145,3 +145,56 @@ def aspect_ratio_figure(
         bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, frameon=False)
         panel_label(bx, "(b) meridians")
     return fig
+
+
+def spin_up_figure(table, summary: dict):
+    """The long coupled run against the drag-limited spin-up (``validation.spin_up``).
+
+    ``table``: bins with t, omega (the run, rev/s), omega_model, H, H_branch; ``summary``: its
+    omega_terminal and omega_bifurcation (rev/s), bond_terminal, bifurcation_bond.  (a) |spin| of the run
+    and of the model against t, with the terminal spin and the spin of the two-lobed bifurcation
+    (as horizontal lines: the model stops below it when Sigma_inf is); (b) H of the run and the
+    at-rest H plus the rotating branch's deformation at the run's own Sigma(t)."""
+    t = np.asarray(table["t"], float)
+    fig, axes = figure(1, 2, figsize=(10.0, 4.0))
+    ax = axes[0]
+    ax.plot(
+        t, np.abs(table["omega"]), "o", ms=3.5, color="C0", label="coupled MPS-DPSM run (a/6, 0.1 s bins)"
+    )
+    ax.plot(t, np.abs(table["omega_model"]), "-", color="C1", label="drag-limited model (run's early α)")
+    om_bif = summary["omega_bifurcation"]
+    ax.axhline(summary["omega_terminal"], color="C1", ls=":", lw=1.0)
+    ax.axhline(om_bif, color="C3", ls="--", lw=1.0)
+    ax.text(
+        0.02,
+        summary["omega_terminal"],
+        f"terminal spin: Σ∞ = {summary['bond_terminal']:.3f}",
+        va="bottom",
+        ha="left",
+        fontsize=8,
+        color="C1",
+        transform=ax.get_yaxis_transform(),
+    )
+    ax.text(
+        0.02,
+        om_bif,
+        f"two-lobed bifurcation Σ = {summary['bifurcation_bond']:.4f}",
+        va="bottom",
+        ha="left",
+        fontsize=8,
+        color="C3",
+        transform=ax.get_yaxis_transform(),
+    )
+    ax.set_ylim(0.0, 1.12 * om_bif)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|spin rate| (rev/s)")
+    ax.legend(loc="center right", fontsize=8)
+    panel_label(ax, "(a)")
+    ax = axes[1]
+    ax.plot(t, table["H"], "o", ms=3.5, color="C0", label="run (0.1 s bins)")
+    ax.plot(t, table["H_branch"], "-", color="C2", label="H at rest + rotating branch at the run's Σ(t)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("H (second moments)")
+    ax.legend(loc="upper left", fontsize=8)
+    panel_label(ax, "(b)")
+    return fig

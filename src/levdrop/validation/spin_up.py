@@ -4,8 +4,8 @@ section 17).
 
 One long coupled run of the article scene (``data/scenes/article_a1p0.yaml``: both fields, the
 Reynolds-shear torque, gravity, Stokes air drag) at the ci profile's resolution (a/6, 6 mm wall
-cells), with the coupling interval lengthened from the article's 0.2 ms to 1 ms
-(``LONG_RUN_OVERRIDES``; measured against 0.2 ms over 0.2 s: the spin within 0.6 %, below), and
+cells), with the coupling interval lengthened from the article's 0.2 ms to 1 ms and the midpoint
+coupling (``LONG_RUN_OVERRIDES``; measured against 0.2 ms over 0.2 s: the spin within 0.6 %), and
 its judgement against the quasi-static model ``rotating_drop.drag_limited_spin_up``:
 
 * the spin: the model's one free parameter, the torque (as the sphere's alpha, rev/s^2), is
@@ -48,11 +48,14 @@ SCENE = Path(__file__).resolve().parents[3] / "data" / "scenes" / "article_a1p0.
 # the ci profile's coupled resolution (config/profiles/ci.yaml) and a 1 ms coupling interval: the
 # spin-up is quasi-static (seconds against a^2/nu = 50 ms and the 10 ms l = 2 period), and 1 ms
 # keeps the spin within 0.6 % of the 0.2 ms run over 0.2 s (paper/rotating.md section 17) at
-# 0.26 s of wall per simulated ms instead of 0.6 s
+# 0.26 s of wall per simulated ms instead of 0.6 s; the midpoint coupling, because the held one's
+# lag of half an interval pumps the drop's swing in the trap (omega^2 interval / 4 = 1.8 1/s at
+# 13.5 Hz): with it the drop left the trap at 0.75 s (section 17)
 LONG_RUN_OVERRIDES = {
     "numerics.mps.particle_spacing": 1.0e-3 / 6,
     "numerics.dpsm.wall_source_spacing": 6.0e-3,
     "numerics.coupling_interval": 1.0e-3,
+    "numerics.coupling_scheme": "midpoint",
     "numerics.snapshot_interval": 0.1,
 }
 ALPHA_SPAN = 0.2  # s: the early slope's window (the drag's share by then: t / (2 tau) = 2.3 %)

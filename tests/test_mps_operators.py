@@ -239,6 +239,21 @@ def test_diagnostics_of_a_solid_rotation():
     assert abs(dg["omega_x"]) < 1e-12 and abs(dg["omega_y"]) < 1e-12
 
 
+def test_surface_force_spreading_refuses_a_torn_surface():
+    """A surface particle whose neighbours lie in a plane with it (a sheet torn off the drop) has
+    a singular moment matrix: numpy's LinAlgError, which a run turns into a clean stop with its
+    last good state (fluid/run.py), not a division by zero inside the compiled loop."""
+    l0 = A / 6
+    re = 2.1 * l0
+    g = np.arange(-2, 3) * l0
+    x = np.array([(i, j, 0.0) for i in g for j in g])  # a flat 5 x 5 patch
+    nb = neighbour_list(x, re)
+    centre = np.array([12], np.int64)
+    pts = x[centre] + np.array([[0.0, 0.0, 0.5 * l0]])
+    with pytest.raises(np.linalg.LinAlgError, match="singular"):
+        spread_surface_forces(x, centre, pts, np.ones((1, 3)), nb.ptr, nb.idx, re)
+
+
 def test_surface_force_spreading_keeps_force_and_moment():
     l0 = A / 6
     re = 2.1 * l0

@@ -37,7 +37,9 @@ def test_the_judgement_recovers_the_torque_and_the_branch_of_a_model_series():
     """The fitted torque is the series' to 0.2 % (the bins average a 13.5 Hz swing over 1.35
     periods: a residue of ~2 % x 1/(2 pi 1.35) per bin, averaged down over the bins); the early
     slope is lower by the drag's share, ~t/(3 tau) = 1.5 % over 0.2 s; the run follows the model
-    to the swing's residue (< 1 %), and its H the branch at its own Sigma to the H swing's residue;
+    to the swing's residue (< 1 %), and its H the branch at its own Sigma to 4e-3: the branch's
+    own ~1e-3 over the at-rest span (0.1-0.5 s) plus the swing's residue in one 0.1 s bin
+    (0.01 x 1 / (2 pi 1.35) = 1.2e-3) at each end;
     8-10 rev/s^2 stop below the bifurcation (time inf)."""
     ts = _series(9.5)
     s, table = su.analyse(ts)
@@ -45,7 +47,7 @@ def test_the_judgement_recovers_the_torque_and_the_branch_of_a_model_series():
     assert 0.97 < s["alpha_early"] / s["alpha_fit"] < 0.995
     assert s["omega_error_max"] < 0.01 and abs(s["omega_error_end"]) < 0.01
     assert np.all(np.sign(table["omega_model"]) == -1)  # the model keeps the run's sense
-    assert s["H_end"] == pytest.approx(s["H_branch_end"], abs=2e-3) and s["H_rest"] == pytest.approx(
+    assert s["H_end"] == pytest.approx(s["H_branch_end"], abs=4e-3) and s["H_rest"] == pytest.approx(
         1.27, abs=2e-3
     )
     assert s["bond_terminal"] < s["bifurcation_bond"] and s["time_to_bifurcation"] == math.inf

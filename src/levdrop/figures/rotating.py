@@ -161,7 +161,7 @@ def spin_up_figure(table, summary: dict):
     ax.plot(
         t, np.abs(table["omega"]), "o", ms=3.5, color="C0", label="coupled MPS-DPSM run (a/6, 0.1 s bins)"
     )
-    ax.plot(t, np.abs(table["omega_model"]), "-", color="C1", label="drag-limited model (run's early α)")
+    ax.plot(t, np.abs(table["omega_model"]), "-", color="C1", label="drag-limited model (torque fitted)")
     om_bif = summary["omega_bifurcation"]
     ax.axhline(summary["omega_terminal"], color="C1", ls=":", lw=1.0)
     ax.axhline(om_bif, color="C3", ls="--", lw=1.0)
@@ -195,6 +195,6 @@ def spin_up_figure(table, summary: dict):
     ax.plot(t, table["H_branch"], "-", color="C2", label="H at rest + rotating branch at the run's Σ(t)")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("H (second moments)")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="lower right", fontsize=8)
     panel_label(ax, "(b)")
     return fig

@@ -450,7 +450,9 @@ def _integrate(scene, params, drop, rows, rundir, provider, progress, finish_met
             dt_here, which = _interval(scene, params, drop, held, provider, rows, end, split)
             with split.stage("checks"):
                 _check_one_drop(drop, scene)
-        except (FloatingPointError, np.linalg.LinAlgError, DropBreakup, SceneError) as err:
+        # ArithmeticError: FloatingPointError, and what a compiled kernel raises on a division
+        # by zero (ZeroDivisionError) or an overflow: a numerical breakdown stops the run cleanly
+        except (ArithmeticError, np.linalg.LinAlgError, DropBreakup, SceneError) as err:
             # stop with the last good state saved (snapshot + series up to it), never NaN
             good.restore(drop)
             del rows[good.n_rows :]

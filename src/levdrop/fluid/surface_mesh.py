@@ -106,11 +106,21 @@ def _spread_weight(x, i, j, re, q):
 
 @njit(inline="always", cache=True)
 def _cholesky_solve_e1(m, c):
-    """c = M^-1 e_1 for the SPD 4 x 4 matrix whose lower triangle is ``m`` (overwritten by L)."""
+    """c = M^-1 e_1 for the SPD 4 x 4 matrix whose lower triangle is ``m`` (overwritten by L).
+    A matrix that is not positive definite (a surface particle with fewer than four neighbours
+    off a plane: a drop tearing apart) raises numpy's LinAlgError, as numpy's solve of a
+    singular matrix does, so that a run stops with its last good state."""
     for a in range(4):
         d = m[a, a]
         for b in range(a):
             d -= m[a, b] * m[a, b]
+        # a pivot lost to round-off against its own diagonal (also NaN): the directions of the
+        # neighbours span less than the four unknowns (a drop's surface keeps >= 0.2: measured on
+        # the a/6 and a/12 ring-shell lattices flattened to eps = -0.2)
+        if not d > 1e-10 * m[a, a]:
+            raise np.linalg.LinAlgError(
+                "spread_surface_forces: a surface particle's moment matrix is singular"
+            )
         m[a, a] = np.sqrt(d)
         for r in range(a + 1, 4):
             t = m[r, a]

@@ -55,7 +55,9 @@ def main(argv=None) -> None:  # pragma: no cover - a study run on purpose
         f"at t = {s['t_end']:.3f} s: spin {s['omega_end']:.3f} rev/s against the model's "
         f"{s['omega_model_end']:.3f} ({100 * s['omega_error_end']:+.2f} %; max after 0.5 s "
         f"{100 * s['omega_error_max']:.2f} %), Sigma {s['bond_end']:.4f}, H {s['H_end']:.4f} against "
-        f"{s['H_branch_end']:.4f} (H_rest {s['H_rest']:.4f} + branch)"
+        f"{s['H_branch_end']:.4f} (H_rest {s['H_rest']:.4f} + branch: the spin's "
+        f"+{s['H_spin_change_end']:.4f}; "
+        f"the bins' rms departure {s['H_departure_rms']:.4f})"
     )
 
 

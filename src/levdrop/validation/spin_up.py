@@ -59,6 +59,7 @@ LONG_RUN_OVERRIDES = {
     "numerics.snapshot_interval": 0.1,
 }
 ALPHA_SPAN = 0.2  # s: the early slope's window (the drag's share by then: t / (2 tau) = 2.3 %)
+REST_SPAN = (0.1, 0.5)  # s: the bins whose mean H is the drop's H at rest (``analyse``)
 BIN = 0.1  # s: the bins of the comparison (averages the 13.5 Hz swing and the l = 2 ringing)
 # the Sigma grid of the branch's I and H (each a shooting solve, cached): the model's I(Sigma) and
 # the H_branch column interpolate on it (piecewise linear over 0.01: < 1e-4 of H)
@@ -110,9 +111,10 @@ def analyse(ts: pd.DataFrame, scene=None) -> tuple[dict, pd.DataFrame]:
     model = model_at(alpha_fit)
     table["omega_model"] = spin_sign * model["omega"] / REV
     table["bond"] = [bond_number(REV * abs(w), a, rho, sigma) for w in table["omega"]]
-    # H at rest: the second bin (0.1-0.2 s; the first holds the start's flattening transient),
-    # where the drop spins at ~1.4 rev/s, Sigma ~ 2e-4
-    rest = float(table["H"].iloc[min(1, len(table) - 1)])
+    # H at rest: the mean over the bins of 0.1-0.5 s (the first holds the start's flattening
+    # transient), where the drop spins at < 5 rev/s, Sigma < 2e-3 (H - 1 of the branch < 2e-3)
+    early_bins = table[(table["t"] >= REST_SPAN[0]) & (table["t"] < REST_SPAN[1])]
+    rest = float((early_bins if len(early_bins) else table.iloc[:1])["H"].mean())
     # the series' H is the second-moment one (fluid.diagnostics), so is the branch's
     h_grid = np.array([equilibrium_shape(float(b)).aspect_ratio_moments for b in BRANCH_GRID])
     table["H_branch"] = rest + np.interp(table["bond"], BRANCH_GRID, h_grid) - 1.0
@@ -138,5 +140,11 @@ def analyse(ts: pd.DataFrame, scene=None) -> tuple[dict, pd.DataFrame]:
         "H_rest": rest,
         "H_end": float(last["H"]),
         "H_branch_end": float(last["H_branch"]),
+        # what the spin adds to H by the end (the branch's) against how far the run's bins stray
+        # from the at-rest H plus the branch (the swing modulates the radiation pressure's squeeze)
+        "H_spin_change_end": float(last["H_branch"] - rest),
+        "H_departure_rms": float(
+            np.sqrt(np.mean((table["H"] - table["H_branch"])[table["t"] >= REST_SPAN[0]] ** 2))
+        ),
     }
     return summary, table

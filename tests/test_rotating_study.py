@@ -172,12 +172,10 @@ def _row(bond, ratio, error):
     }
 
 
-def test_pipeline_study_outputs_from_its_points(tmp_path):
-    """pipeline.rotating gathers the points' rows into the table (with each run's cost), one
-    metric of each kind per point that the tolerances judge, the local orders and the figure.
-    Synthetic rows whose error is exactly -0.9 (6 / ratio)^p give the order p back exactly."""
+def _synthetic_rows(tmp_path):
+    """Row files of a study whose H - 1 error is exactly -0.09 (6 / ratio)^p: p = 1 at Sigma0 0.1,
+    p = 2 at 0.2, at a/6, a/8, a/12."""
     from levdrop import io
-    from levdrop.metrics import gate, load_bands, read_metrics
     from levdrop.pipeline import rotating as pr
 
     rows = []
@@ -186,6 +184,17 @@ def test_pipeline_study_outputs_from_its_points(tmp_path):
             path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
             io.write_json(path, _row(bond, ratio, -0.09 * (6 / ratio) ** p))
             rows.append(path)
+    return rows
+
+
+def test_pipeline_study_outputs_from_its_points(tmp_path):
+    """pipeline.rotating gathers the points' rows into the table (with each run's cost), one
+    metric of each kind per point that the tolerances judge, the local orders and the figure.
+    Synthetic rows whose error is exactly -0.9 (6 / ratio)^p give the order p back exactly."""
+    from levdrop.metrics import gate, load_bands, read_metrics
+    from levdrop.pipeline import rotating as pr
+
+    rows = _synthetic_rows(tmp_path)
     table, metrics, fig = tmp_path / "t.csv", tmp_path / "m.json", tmp_path / "f.png"
     pr.rotating_outputs(rows[::-1], table, metrics, fig)  # any order of the inputs
     t = pd.read_csv(table)
@@ -217,17 +226,11 @@ def test_the_study_is_a_stage_of_the_accuracy_tables(tmp_path):
     CPU time, and the power fit of the error in l0/a.  Synthetic errors 0.09 (6 / ratio)^p: the
     fit returns p exactly; 10 % is reached first at a/6 (0.09), 3 % at a/12 only for p = 2
     (0.0225; p = 1 gives 0.045 there), 1 % nowhere."""
-    from levdrop import io
     from levdrop.pipeline import rotating as pr
     from levdrop.pipeline.accuracy import summary_outputs
     from levdrop.validation.accuracy import COLUMNS
 
-    rows = []
-    for bond, p in ((0.1, 1.0), (0.2, 2.0)):
-        for ratio in (6, 8, 12):
-            path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
-            io.write_json(path, _row(bond, ratio, -0.09 * (6 / ratio) ** p))
-            rows.append(path)
+    rows = _synthetic_rows(tmp_path)
     acc = tmp_path / "accuracy_rotating.csv"
     pr.rotating_outputs(rows, tmp_path / "t.csv", tmp_path / "m.json", tmp_path / "f.png", acc)
     t = pd.read_csv(acc)

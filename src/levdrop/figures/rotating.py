@@ -165,26 +165,20 @@ def spin_up_figure(table, summary: dict):
     om_bif = summary["omega_bifurcation"]
     ax.axhline(summary["omega_terminal"], color="C1", ls=":", lw=1.0)
     ax.axhline(om_bif, color="C3", ls="--", lw=1.0)
-    ax.text(
-        0.02,
-        summary["omega_terminal"],
-        f"terminal spin: Σ∞ = {summary['bond_terminal']:.3f}",
-        va="bottom",
-        ha="left",
-        fontsize=8,
-        color="C1",
-        transform=ax.get_yaxis_transform(),
-    )
-    ax.text(
-        0.02,
-        om_bif,
-        f"two-lobed bifurcation Σ = {summary['bifurcation_bond']:.4f}",
-        va="bottom",
-        ha="left",
-        fontsize=8,
-        color="C3",
-        transform=ax.get_yaxis_transform(),
-    )
+    for level, text, colour in (
+        (summary["omega_terminal"], f"terminal spin: Σ∞ = {summary['bond_terminal']:.3f}", "C1"),
+        (om_bif, f"two-lobed bifurcation Σ = {summary['bifurcation_bond']:.4f}", "C3"),
+    ):
+        ax.text(
+            0.02,
+            level,
+            text,
+            va="bottom",
+            ha="left",
+            fontsize=8,
+            color=colour,
+            transform=ax.get_yaxis_transform(),
+        )
     ax.set_ylim(0.0, 1.12 * om_bif)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("|spin rate| (rev/s)")

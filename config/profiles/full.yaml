@@ -93,10 +93,10 @@ stability:
 
 # The spinning-drop study (issue 14, validation.rotating_study, paper/rotating.md section 13):
 # free drops started at the rotating equilibrium at each Sigma0 and spacing a / ratio, 25 ms
-# (six l = 2 decay times at 50 cSt); ~80 s per a/12 point, ~330 s per a/16 point (17 138
+# (six l = 2 decay times at 50 cSt); ~80 s per a/12 point, ~300 s per a/16 point (17 138
 # particles: the finest spacing shows that the error's convergence slows from order ~1 to ~0.4,
 # paper/rotating.md section 17). Runs only with `--config rotating=true` or the target
-# `rotating_all` (~12 min on 2 cores).
+# `rotating_all` (12.8 min on 2 cores from a fresh clone).
 rotating:
   bonds: [0.1, 0.2, 0.3]
   ratios: [6, 8, 12, 16]

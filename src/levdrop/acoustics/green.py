@@ -118,6 +118,19 @@ def _expmjkr(kr, ki, r):
 
 
 # --------------------------------------------------------------------------- matrices
+@njit(inline="always", cache=True)
+def _source_columns(sources, strengths):
+    """The field kernels' source coordinates and strengths as contiguous real columns (the inner
+    loop over sources then reads five unit-stride arrays)."""
+    return (
+        sources[:, 0].copy(),
+        sources[:, 1].copy(),
+        sources[:, 2].copy(),
+        strengths.real.copy(),
+        strengths.imag.copy(),
+    )
+
+
 @njit(**_MATRIX)
 def pressure_matrix(targets, sources, k):
     """M_p[i, s] = G(|x_i - y_s|)  (eq. 5). (n_t, n_s) complex128, Fortran order."""
@@ -243,11 +256,7 @@ def field_pressure(targets, sources, strengths, k):
     """p(x_i) = sum_s A_s G(|x_i - y_s|)  (eq. 5), (n_t,)."""
     nt = targets.shape[0]
     ns = sources.shape[0]
-    sx = sources[:, 0].copy()
-    sy = sources[:, 1].copy()
-    sz = sources[:, 2].copy()
-    ar = strengths.real.copy()
-    ai = strengths.imag.copy()
+    sx, sy, sz, ar, ai = _source_columns(sources, strengths)
     kr = k.real
     ki = k.imag
     out = np.empty(nt, dtype=np.complex128)
@@ -278,11 +287,7 @@ def field_pressure_velocity(targets, sources, strengths, k, omega, rho0):
     radiation pressure of eq. 2 needs both at the same points)."""
     nt = targets.shape[0]
     ns = sources.shape[0]
-    sx = sources[:, 0].copy()
-    sy = sources[:, 1].copy()
-    sz = sources[:, 2].copy()
-    ar = strengths.real.copy()
-    ai = strengths.imag.copy()
+    sx, sy, sz, ar, ai = _source_columns(sources, strengths)
     kr = k.real
     ki = k.imag
     w = 1.0 / (omega * rho0)
@@ -336,11 +341,7 @@ def field_velocity_and_gradient(targets, sources, strengths, k, omega, rho0):
     both): u's factor (1 + jkr) is the gradient's isotropic one, so a pair costs one exponential."""
     nt = targets.shape[0]
     ns = sources.shape[0]
-    sx = sources[:, 0].copy()
-    sy = sources[:, 1].copy()
-    sz = sources[:, 2].copy()
-    ar = strengths.real.copy()
-    ai = strengths.imag.copy()
+    sx, sy, sz, ar, ai = _source_columns(sources, strengths)
     kr = k.real
     ki = k.imag
     k2r = kr * kr - ki * ki

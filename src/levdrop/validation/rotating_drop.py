@@ -796,6 +796,7 @@ def lowest_eigenvalue(bond: float, m: int = 2, elements: int = 60, degree: int =
     return float(second_variation(equilibrium_shape(bond), m, elements, degree, count=1)[0][0])
 
 
+@functools.lru_cache(maxsize=16)  # a root of finite-element eigenproblems: the spin-up fit asks ~20 times
 def bifurcation_bond(
     m: int = 2, elements: int = 60, degree: int = 2, bracket=(0.29, 0.34), xtol: float = 1e-11
 ) -> float:
@@ -1104,13 +1105,11 @@ def drag_limited_spin_up(
     def rhs(_, y):
         return [torque - drag * omega_of(y[0])]
 
-    sol = solve_ivp(
-        rhs, (0.0, float(t.max())), [0.0], t_eval=t, rtol=1e-10, atol=1e-20, max_step=i_sphere / drag / 50.0
-    )
-    omega = np.array([omega_of(L) for L in sol.y[0]])
+    # one integration: to the last time asked for, and on to the bifurcation's L when the drive
+    # passes it (its time from the event; 100 spin-down times is past any approach to it)
     bif = bifurcation_bond()
-    t_bif = math.inf
-    if bond_inf > bif:  # dt = dL / (T - D Omega(L)), from rest to the bifurcation's L
+    reached = None
+    if bond_inf > bif:
         l_bif = (
             i_sphere
             * equilibrium_shape(bif).inertia_ratio
@@ -1120,17 +1119,19 @@ def drag_limited_spin_up(
         def reached(_, y):
             return y[0] - l_bif
 
-        reached.terminal = True
-        run = solve_ivp(
-            rhs,
-            (0.0, 100.0 * i_sphere / drag),
-            [0.0],
-            events=reached,
-            rtol=1e-10,
-            atol=1e-20,
-            max_step=i_sphere / drag / 50.0,
-        )
-        t_bif = float(run.t_events[0][0])
+    t_end = float(t.max()) if reached is None else max(float(t.max()), 100.0 * i_sphere / drag)
+    sol = solve_ivp(
+        rhs,
+        (0.0, t_end),
+        [0.0],
+        t_eval=t,
+        events=reached,
+        rtol=1e-10,
+        atol=1e-20,
+        max_step=i_sphere / drag / 50.0,
+    )
+    omega = np.array([omega_of(L) for L in sol.y[0]])
+    t_bif = float(sol.t_events[0][0]) if reached is not None and len(sol.t_events[0]) else math.inf
     return {
         "omega_terminal": om_inf,
         "bond_terminal": bond_inf,

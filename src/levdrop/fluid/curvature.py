@@ -40,36 +40,36 @@ curvature_forms: Registry = Registry("numerics.mps.curvature_form")
 
 
 @njit(cache=True)
-def _frame(n):
-    # t1 = n x e / |n x e|, t2 = n x t1 with e the axis least aligned with n; written out
-    # (the same products and sums as np.cross / np.sum) to allocate only t1 and t2
+def _frame(n, t1, t2):
+    """The tangent frame of the unit normal n, written into t1 and t2: t1 = n x e / |n x e|,
+    t2 = n x t1 with e the axis least aligned with n (the products and sums of np.cross and
+    np.sum, written out)."""
     if abs(n[0]) < 0.6:
         e0, e1, e2 = 1.0, 0.0, 0.0
     elif abs(n[1]) < 0.6:
         e0, e1, e2 = 0.0, 1.0, 0.0
     else:
         e0, e1, e2 = 0.0, 0.0, 1.0
-    t1 = np.empty(3)
     t1[0] = n[1] * e2 - n[2] * e1
     t1[1] = n[2] * e0 - n[0] * e2
     t1[2] = n[0] * e1 - n[1] * e0
     t1 /= np.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
-    t2 = np.empty(3)
     t2[0] = n[1] * t1[2] - n[2] * t1[1]
     t2[1] = n[2] * t1[0] - n[0] * t1[2]
     t2[2] = n[0] * t1[1] - n[1] * t1[0]
-    return t1, t2
 
 
 @njit(cache=True)
-def _fit(xs, i, rows, n, radius, quartic, scale):
-    """One weighted least-squares height fit around particle i; returns coefficients or NaN."""
-    t1, t2 = _frame(n)
+def _fit(xs, i, rows, n, radius, quartic, scale, t1, t2, weight, basis, height, mat, rhs, out):
+    """One weighted least-squares height fit around particle i in the frame (t1, t2, n): the
+    coefficients into ``out`` (NaN where the window holds too few points).  Scratch, sized by
+    the caller (``_curvature``, once per block of particles): weight, height (>= len(rows) + 1),
+    basis (>= len(rows) + 1, 7), mat (nb, nb), rhs (nb,).  The points in the window are gathered
+    first and each entry of the normal equations is then one sum in a register, over the points
+    in window order: the same products in the same order as accumulating point by point."""
+    _frame(n, t1, t2)
     nb = 7 if quartic else 6
-    mat = np.zeros((nb, nb))
-    rhs = np.zeros(nb)
-    phi = np.zeros(nb)
-    cnt = 0
+    k = 0
     for q in range(-1, len(rows)):
         j = np.int64(i) if q < 0 else np.int64(rows[q])
         dx = xs[j, 0] - xs[i, 0]
@@ -79,29 +79,34 @@ def _fit(xs, i, rows, n, radius, quartic, scale):
         s = 1.0 - r2 / (radius * radius)
         if s <= 0.0:
             continue
-        wgt = s * s
+        weight[k] = s * s
         xi = (dx * t1[0] + dy * t1[1] + dz * t1[2]) / scale
         et = (dx * t2[0] + dy * t2[1] + dz * t2[2]) / scale
-        ze = (dx * n[0] + dy * n[1] + dz * n[2]) / scale
-        phi[0] = 1.0
-        phi[1] = xi
-        phi[2] = et
-        phi[3] = 0.5 * xi * xi
-        phi[4] = xi * et
-        phi[5] = 0.5 * et * et
+        height[k] = (dx * n[0] + dy * n[1] + dz * n[2]) / scale
+        basis[k, 0] = 1.0
+        basis[k, 1] = xi
+        basis[k, 2] = et
+        basis[k, 3] = 0.5 * xi * xi
+        basis[k, 4] = xi * et
+        basis[k, 5] = 0.5 * et * et
         if quartic:
             rr = xi * xi + et * et
-            phi[6] = rr * rr
-        # normal equations: upper triangle only (the matrix is symmetric), mirrored below
-        for a in range(nb):
-            wa = wgt * phi[a]
-            rhs[a] += wa * ze
-            for b in range(a, nb):
-                mat[a, b] += wa * phi[b]
-        cnt += 1
-    out = np.full(nb, np.nan)
-    if cnt < nb + 2:
-        return out, t1, t2
+            basis[k, 6] = rr * rr
+        k += 1
+    out[:] = np.nan
+    if k < nb + 2:
+        return
+    # normal equations: upper triangle only (the matrix is symmetric), mirrored below
+    for a in range(nb):
+        r = 0.0
+        for q in range(k):
+            r += (weight[q] * basis[q, a]) * height[q]
+        rhs[a] = r
+        for b in range(a, nb):
+            s = 0.0
+            for q in range(k):
+                s += (weight[q] * basis[q, a]) * basis[q, b]
+            mat[a, b] = s
     for a in range(nb):
         for b in range(a):
             mat[a, b] = mat[b, a]
@@ -109,7 +114,6 @@ def _fit(xs, i, rows, n, radius, quartic, scale):
     if quartic:
         mat[6, 6] += 1e-6 * mat[0, 0]
     _solve_small(mat, rhs, out)
-    return out, t1, t2
 
 
 @njit(cache=True)
@@ -209,43 +213,86 @@ def _kernel_mean_curvature(xs, i, rows, n, t1, t2, radius, c, scale, fit_mean):
     return k
 
 
+# surface particles per parallel block of ``_curvature`` (each block allocates its scratch once)
+CURVATURE_BLOCK = 64
+
+
 @njit(cache=True, parallel=True)
 def _curvature(xs, normals0, ptr, idx, radius, h, quartic, scale, kernel_form):
     ns = xs.shape[0]
     kappa = np.full(ns, np.nan)
     normals = normals0.copy()
     offset = np.zeros(ns)
-    for i in prange(ns):
-        rows = idx[ptr[i] : ptr[i + 1]]
-        n = normals0[i].copy()
-        ok = True
-        for it in range(2):
-            c, t1, t2 = _fit(xs, np.int64(i), rows, n, radius, quartic, scale)
-            if np.isnan(c[0]):
-                ok = False
-                break
-            if it == 0:
-                m = n - c[1] * t1 - c[2] * t2
-                n = m / np.sqrt(np.sum(m * m))
-        if not ok:
-            continue
-        a = c[3] / scale
-        b = c[4] / scale
-        cc = c[5] / scale
-        # (Q only shapes the fit; the curvature at the point is that of the quadratic part)
-        # principal curvatures of the particle-centre surface (convex -> positive)
-        tr = -(a + cc)
-        det = a * cc - b * b
-        disc = np.sqrt(max(0.25 * tr * tr - det, 0.0))
-        if kernel_form:
-            # mean curvature in the (stable) Laplacian form; the split into k1, k2
-            # (needed only for the l0/2 offset below) from the fit
-            tr = _kernel_mean_curvature(xs, np.int64(i), rows, n, t1, t2, radius, c, scale, tr)
-        k1 = 0.5 * tr + disc
-        k2 = 0.5 * tr - disc
-        kappa[i] = k1 / (1.0 + k1 * h) + k2 / (1.0 + k2 * h)
-        normals[i] = n
-        offset[i] = c[0] * scale + h
+    nb = 7 if quartic else 6
+    longest = 0
+    for i in range(ns):
+        longest = max(longest, ptr[i + 1] - ptr[i])
+    for blk in prange((ns + CURVATURE_BLOCK - 1) // CURVATURE_BLOCK):
+        n = np.empty(3)
+        t1 = np.empty(3)
+        t2 = np.empty(3)
+        weight = np.empty(longest + 1)
+        height = np.empty(longest + 1)
+        basis = np.empty((longest + 1, 7))
+        mat = np.empty((nb, nb))
+        rhs = np.empty(nb)
+        c = np.empty(nb)
+        for i in range(blk * CURVATURE_BLOCK, min(ns, (blk + 1) * CURVATURE_BLOCK)):
+            rows = idx[ptr[i] : ptr[i + 1]]
+            n[0] = normals0[i, 0]
+            n[1] = normals0[i, 1]
+            n[2] = normals0[i, 2]
+            ok = True
+            for it in range(2):
+                _fit(
+                    xs,
+                    np.int64(i),
+                    rows,
+                    n,
+                    radius,
+                    quartic,
+                    scale,
+                    t1,
+                    t2,
+                    weight,
+                    basis,
+                    height,
+                    mat,
+                    rhs,
+                    c,
+                )
+                if np.isnan(c[0]):
+                    ok = False
+                    break
+                if it == 0:  # the normal tilted by the fitted slope, renormalised
+                    m0 = n[0] - c[1] * t1[0] - c[2] * t2[0]
+                    m1 = n[1] - c[1] * t1[1] - c[2] * t2[1]
+                    m2 = n[2] - c[1] * t1[2] - c[2] * t2[2]
+                    norm = np.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
+                    n[0] = m0 / norm
+                    n[1] = m1 / norm
+                    n[2] = m2 / norm
+            if not ok:
+                continue
+            a = c[3] / scale
+            b = c[4] / scale
+            cc = c[5] / scale
+            # (Q only shapes the fit; the curvature at the point is that of the quadratic part)
+            # principal curvatures of the particle-centre surface (convex -> positive)
+            tr = -(a + cc)
+            det = a * cc - b * b
+            disc = np.sqrt(max(0.25 * tr * tr - det, 0.0))
+            if kernel_form:
+                # mean curvature in the (stable) Laplacian form; the split into k1, k2
+                # (needed only for the l0/2 offset below) from the fit
+                tr = _kernel_mean_curvature(xs, np.int64(i), rows, n, t1, t2, radius, c, scale, tr)
+            k1 = 0.5 * tr + disc
+            k2 = 0.5 * tr - disc
+            kappa[i] = k1 / (1.0 + k1 * h) + k2 / (1.0 + k2 * h)
+            normals[i, 0] = n[0]
+            normals[i, 1] = n[1]
+            normals[i, 2] = n[2]
+            offset[i] = c[0] * scale + h
     return kappa, normals, offset
 
 

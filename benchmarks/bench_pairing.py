@@ -34,7 +34,9 @@ if kind == "mps":
     from levdrop.fluid.lattice import initial_particles
     from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
     a = 1.0e-3
-    p = MPSParameters(density=1260.0, surface_tension=63.4e-3, kinematic_viscosity=20e-6, particle_spacing=a / 12)
+    p = MPSParameters(
+        density=1260.0, surface_tension=63.4e-3, kinematic_viscosity=20e-6, particle_spacing=a / 12
+    )
     x, u = initial_particles((0, 0, 0), a, a / 12, lattice="ring_shells", deformation_l2=0.05)
     drop = MPSDrop(p, x, u)
     dt = 0.5 * min(stability_limits(p, 0.0).values())
@@ -122,7 +124,10 @@ def main() -> None:
         f"one-thread processes, {args.seconds:g} s windows; load average {load0:.1f} at the start, "
         f"{os.getloadavg()[0]:.1f} at the end ({os.cpu_count()} cpus)"
     )
-    print(f"{'kind':>7} {'alone (units/s)':>16} {'spread':>7}  " + " ".join(f"{'+ ' + b:>9}" for b in args.kinds))
+    print(
+        f"{'kind':>7} {'alone (units/s)':>16} {'spread':>7}  "
+        + " ".join(f"{'+ ' + b:>9}" for b in args.kinds)
+    )
     for a in args.kinds:
         ref = max(alone[a])
         spread = (max(alone[a]) - min(alone[a])) / ref

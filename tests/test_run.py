@@ -62,3 +62,26 @@ def test_same_scene_same_numbers(tmp_path):
         tmp_path / "2" / "timeseries.csv"
     ).read_bytes()
     assert m1["final"] == m2["final"]
+
+
+def test_the_snapshot_interval_changes_no_number(tmp_path):
+    """Two runs that differ only in numerics.snapshot_interval write the same series byte for byte
+    (what lets the pipeline run such a pair once: ``rundir.same_computation``, which tells them
+    apart from runs that differ in any other key)."""
+    from levdrop.rundir import same_computation
+
+    other = load_scene(
+        ROOT / "data" / "scenes" / "mps_static_drop.yaml", {**OVERRIDES, "numerics.snapshot_interval": 4.0e-4}
+    )
+    assert same_computation(scene(), other)
+    run_scene(scene(), tmp_path / "1", progress=False)
+    run_scene(other, tmp_path / "2", progress=False)
+    assert len(list((tmp_path / "2" / "snapshots").glob("snap_*.npz"))) > len(
+        list((tmp_path / "1" / "snapshots").glob("snap_*.npz"))
+    )
+    assert (tmp_path / "1" / "timeseries.csv").read_bytes() == (
+        tmp_path / "2" / "timeseries.csv"
+    ).read_bytes()
+    for key, value in (("numerics.end_time", 3.0e-3), ("drop.radius", 1.1e-3), ("gravity", 9.81)):
+        changed = load_scene(ROOT / "data" / "scenes" / "mps_static_drop.yaml", {**OVERRIDES, key: value})
+        assert not same_computation(scene(), changed), key

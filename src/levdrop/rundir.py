@@ -140,6 +140,20 @@ def scene_differences(before: dict, after: dict) -> list[tuple[str, Any, Any]]:
     return [(k, a.get(k, missing), b.get(k, missing)) for k in keys if a.get(k, missing) != b.get(k, missing)]
 
 
+# scene keys that change what a run writes, never its numbers: a snapshot is taken between
+# coupling intervals and only reads the state (``fluid.run``), so a run's series is the same
+# byte for byte whatever its snapshot interval (tests/test_run.py)
+OUTPUT_ONLY_KEYS = ("numerics.snapshot_interval",)
+
+
+def same_computation(a: Scene, b: Scene) -> bool:
+    """True when runs of the scenes ``a`` and ``b`` compute the same numbers: their resolved
+    values (``canonical_scene``) are equal in every key but OUTPUT_ONLY_KEYS (the pipeline runs
+    such a pair once, workflow/rules/accuracy.smk)."""
+    differing = {k for k, _, _ in scene_differences(canonical_scene(a), canonical_scene(b))}
+    return differing <= set(OUTPUT_ONLY_KEYS)
+
+
 def _differs(differences: list[tuple[str, Any, Any]], where: str) -> SceneError:
     """The refusal of a resume with another scene: the keys that differ, the first one's values."""
     keys = [k for k, _, _ in differences] or ["scene"]

@@ -113,11 +113,31 @@ rule accuracy_mps_run:
         f"NUMBA_NUM_THREADS={{threads}} levdrop run {{input.scene:q}} --out {ACC_RUNS}/mps_{{wildcards.name}} {{params.sets}} 2> {{log:q}}"
 
 
+def coupled_point_overrides(name):
+    ratio, interval_ms = COUPLED_POINTS[name]
+    return {"numerics.mps.particle_spacing": 1.0e-3 / ratio, "numerics.coupling_interval": interval_ms * 1e-3,
+            "numerics.end_time": ACC["coupled_end_time"], "numerics.snapshot_interval": 1.0,
+            **RUNS.get("set", {})}
+
+
 def coupled_point_settings(w):
-    ratio, interval_ms = COUPLED_POINTS[w.name]
-    return set_args({"numerics.mps.particle_spacing": 1.0e-3 / ratio, "numerics.coupling_interval": interval_ms * 1e-3,
-                     "numerics.end_time": ACC["coupled_end_time"], "numerics.snapshot_interval": 1.0,
-                     **RUNS.get("set", {})})
+    return set_args(coupled_point_overrides(w.name))
+
+
+def _coupled_point_dir(name):
+    """Where a coupled point's run is: a radius-sweep run that computes the same numbers
+    (``same_computation``: in the full profile the a/12, 0.2 ms point is the sweep's a = 1.0 mm
+    run, its series equal byte for byte; only its snapshots differ, which add ~1 % to its
+    cost) is read from the sweep rather than run twice; otherwise its own run."""
+    over = coupled_point_overrides(name)
+    for r in SWEEP_RADII:
+        if same_computation(ACC_SCENE, over, scene_file(SWEEP_SCENE), sweep_overrides(r)):
+            return f"results/radius_sweep/a{r}mm"
+    return f"{ACC_RUNS}/coupled_{name}"
+
+
+COUPLED_DIRS = {name: _coupled_point_dir(name) for name in COUPLED_POINTS}
+COUPLED_OWN_RUNS = [n for n, d in COUPLED_DIRS.items() if d == f"{ACC_RUNS}/coupled_{n}"]
 
 
 rule accuracy_coupled_run:
@@ -128,7 +148,7 @@ rule accuracy_coupled_run:
         metrics=f"{ACC_RUNS}/coupled_{{name}}/metrics.json",
         timeseries=f"{ACC_RUNS}/coupled_{{name}}/timeseries.csv",
     wildcard_constraints:
-        name="|".join(map(re.escape, COUPLED_POINTS)) or "none",
+        name="|".join(map(re.escape, COUPLED_OWN_RUNS)) or "none",
     params:
         sets=coupled_point_settings,
     threads: 1
@@ -146,8 +166,8 @@ rule accuracy_coupled_run:
 rule accuracy_drop_tables:
     """The MPS and coupled stages' tables from their runs."""
     input:
-        mps=expand(f"{ACC_RUNS}/mps_{{name}}/metrics.json", name=list(MPS_POINTS)),
-        coupled=expand(f"{ACC_RUNS}/coupled_{{name}}/metrics.json", name=list(COUPLED_POINTS)),
+        mps=expand(f"{ACC_RUNS}/mps_{{name}}/metrics.json", name=list(MPS_POINTS)),  # in mps_points' order
+        coupled=[f"{COUPLED_DIRS[n]}/metrics.json" for n in COUPLED_POINTS],  # in coupled_points' order
         scene=MPS_SCENES["osc"],
     output:
         mps=f"{ACC_DIR}/mps.csv",
@@ -204,7 +224,7 @@ REPORT_TABLES["accuracy_summary"] = f"{ACC_DIR}/accuracy_summary.csv"
 REPORT_TABLES["accuracy_orders"] = f"{ACC_DIR}/accuracy_orders.csv"
 REPORT_BENCHMARKS += [f"results/benchmarks/accuracy_{r}.tsv" for r in ("dpsm_walls", "dpsm_drop", "kwave", "drop_tables", "summary")]
 REPORT_BENCHMARKS += expand("results/benchmarks/accuracy_mps_{name}.tsv", name=list(MPS_POINTS))
-REPORT_BENCHMARKS += expand("results/benchmarks/accuracy_coupled_{name}.tsv", name=list(COUPLED_POINTS))
+REPORT_BENCHMARKS += expand("results/benchmarks/accuracy_coupled_{name}.tsv", name=COUPLED_OWN_RUNS)
 
 
 # The l = 2 resolution study (convergence plot) from the spacing series, against the exact

@@ -53,9 +53,23 @@ def set_args(settings):
     return " ".join(f"--set {shlex.quote(f'{k}={json.dumps(v)}')}" for k, v in settings.items())
 
 
-def run_settings(radius, end_time, extra=None):
-    """The --set arguments of a derived coupled run: spacing radius / particles_per_radius,
+def run_overrides(radius, end_time, extra=None):
+    """The scene overrides of a derived coupled run: spacing radius / particles_per_radius,
     the end time, the profile's further overrides (coupled_runs.set) and ``extra``."""
-    return set_args({"numerics.mps.particle_spacing": radius / RUNS["particles_per_radius"],
-                     "numerics.end_time": end_time, **RUNS.get("set", {}), **(extra or {})})
+    return {"numerics.mps.particle_spacing": radius / RUNS["particles_per_radius"],
+            "numerics.end_time": end_time, **RUNS.get("set", {}), **(extra or {})}
+
+
+def run_settings(radius, end_time, extra=None):
+    """``run_overrides`` as the --set arguments of `levdrop run`."""
+    return set_args(run_overrides(radius, end_time, extra))
+
+
+def same_computation(scene_a, overrides_a, scene_b, overrides_b):
+    """True when two `levdrop run`s (scene file, overrides) compute the same numbers
+    (``levdrop.rundir.same_computation``: the same resolved scene but for its snapshot interval)."""
+    from levdrop.rundir import same_computation as same
+    from levdrop.scene import load_scene
+
+    return same(load_scene(scene_a, overrides_a), load_scene(scene_b, overrides_b))
 

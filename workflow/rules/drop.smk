@@ -6,6 +6,12 @@ SWEEP_SCENE = config["radius_sweep_scene"]
 SWEEP_RADII = [f"{r:g}" for r in SWEEP["radii_mm"]]
 
 
+def sweep_overrides(radius_mm):
+    """The scene overrides of the sweep's run at ``radius_mm`` (a SWEEP_RADII string)."""
+    radius = float(radius_mm) * 1e-3
+    return run_overrides(radius, SWEEP["end_time"], {"drop.radius": radius})
+
+
 rule coupled_run:
     """levdrop run: the MPS drop coupled to DPSM every coupling interval (article Fig. 4)."""
     input:
@@ -38,7 +44,7 @@ rule radius_run:
     wildcard_constraints:
         radius="|".join(map(re.escape, SWEEP_RADII)),
     params:
-        sets=lambda w: run_settings(float(w.radius) * 1e-3, SWEEP["end_time"], {"drop.radius": float(w.radius) * 1e-3}),
+        sets=lambda w: set_args(sweep_overrides(w.radius)),
     threads: 1
     resources:
         mem_mb=3000,

@@ -21,15 +21,7 @@ from ..metrics import Metric, write_metrics
 from ..scene import load_scene
 from ..validation import accuracy_acoustic as acoustic
 from ..validation.accuracy import TARGETS, accuracy_metrics, stage_tables, summarise, with_cost
-from ..validation.accuracy_drop import (
-    coupled_points,
-    coupled_run_name,
-    coupled_table,
-    mps_points,
-    mps_run_name,
-    mps_table,
-    oscillation_table,
-)
+from ..validation.accuracy_drop import coupled_points, coupled_table, mps_points, mps_table, oscillation_table
 from ..validation.measures import convergence_order
 
 
@@ -77,13 +69,14 @@ def summary_outputs(
         io.save_figure(error_time_figure(costed, stage, cost="cost_seconds"), figures[stage])
 
 
-def _dirs_by_point(paths, points, name_of, prefix: str) -> dict:
-    by_name = {name_of(*p): p for p in points}
-    out = {}
-    for path in paths:
-        d = Path(path).parent
-        out[by_name[d.name[len(prefix) :]]] = d
-    return out
+def _dirs_by_point(paths, points) -> dict:
+    """{point: its run directory} from the runs' metrics.json paths, given in the order of
+    ``points`` (a point's run need not be in a directory named after it: the coupled point that
+    is a radius-sweep run to the last bit is read from the sweep, workflow/rules/accuracy.smk)."""
+    paths, points = list(paths), list(points)
+    if len(paths) != len(points):
+        raise ValueError(f"{len(paths)} runs for {len(points)} points: one run per point, in their order")
+    return {point: Path(path).parent for point, path in zip(points, paths)}
 
 
 def drop_tables_outputs(
@@ -94,9 +87,10 @@ def drop_tables_outputs(
     coupled_csv: str | Path,
     settings: Mapping,
 ) -> None:
-    """The stage tables "mps" and "coupled" from their runs (each run's metrics.json path)."""
-    mps_dirs = _dirs_by_point(mps_runs, mps_points(settings), mps_run_name, "mps_")
-    coupled_dirs = _dirs_by_point(coupled_runs, coupled_points(settings), coupled_run_name, "coupled_")
+    """The stage tables "mps" and "coupled" from their runs (each run's metrics.json path, in the
+    order of ``mps_points(settings)`` and ``coupled_points(settings)``)."""
+    mps_dirs = _dirs_by_point(mps_runs, mps_points(settings))
+    coupled_dirs = _dirs_by_point(coupled_runs, coupled_points(settings))
     io.write_csv(mps_csv, mps_table(scene_osc, mps_dirs, settings))
     io.write_csv(coupled_csv, coupled_table(coupled_dirs, settings))
 

@@ -314,8 +314,8 @@ def _fourth_order_correction(xs, kappa, normals, ptr, idx, radius):
         m2 = 0.0
         m4 = 0.0
         s = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            j = idx[q]
+        for q in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[q])
             dx = xs[j, 0] - xs[i, 0]
             dy = xs[j, 1] - xs[i, 1]
             dz = xs[j, 2] - xs[i, 2]

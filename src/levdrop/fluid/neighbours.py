@@ -186,8 +186,8 @@ def _filter(x, ptr, idx, r2):
     tmp = np.empty(idx.shape[0], np.int32)
     for i in prange(n):
         k = ptr[i]
-        for q in range(ptr[i], ptr[i + 1]):
-            j = idx[q]
+        for q in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[q])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -217,8 +217,8 @@ def _filter_sums(x, ptr, idx, r2, re):
         v1 = 0.0
         v2 = 0.0
         q2 = 0.0
-        for q in range(ptr[i], ptr[i + 1]):
-            j = idx[q]
+        for q in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[q])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]

@@ -35,6 +35,13 @@ from numba import njit, prange
 DIM = 3
 
 
+# The pair loops run over unsigned subscripts (``for k in range(np.uintp(ptr[i]), ...)``,
+# ``j = np.uintp(idx[k])``): numba guards every subscript of a signed integer against a negative
+# (wrap-around) index and none of an unsigned one, and the guard sits in the innermost loop.
+# The same arithmetic, so the same numbers bit for bit; measured at a/12 (one thread, the MPS
+# step's pair kernels, best of 50 calls each): 20.5 -> 18.6 ms in all.
+
+
 @njit(cache=True, inline="always")
 def weight(r, re):
     return re / r - 1.0 if r < re else 0.0
@@ -53,8 +60,8 @@ def kernel_sums(x, ptr, idx, re):
         v1 = 0.0
         v2 = 0.0
         q = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -81,8 +88,8 @@ def divergence(x, u, ptr, idx, re, coef):
     out = np.zeros(n)
     for i in prange(n):
         s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -102,8 +109,8 @@ def viscous_central(x, u, ptr, idx, re, a_loc):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -129,8 +136,8 @@ def laplacian_vector(x, u, ptr, idx, re, coef):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -157,8 +164,8 @@ def pressure_gradient_conservative(x, p, p0, surface, ptr, idx, re, coef):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -204,8 +211,8 @@ def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, p
         b0 = 0.0
         b1 = 0.0
         b2 = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -240,13 +247,13 @@ def pressure_gradient_standard(x, p, ptr, idx, re, coef, use_min):
     for i in prange(n):
         pmin = p[i]
         if use_min:
-            for k in range(ptr[i], ptr[i + 1]):
+            for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
                 pmin = min(pmin, p[idx[k]])
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -282,7 +289,7 @@ def _ppe_layout(ptr, idx, surface):
     for r in prange(m):
         i = rows[r]
         c = 1
-        for k in range(ptr[i], ptr[i + 1]):
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
             if not surface[idx[k]]:
                 c += 1
         indptr[r + 1] = c
@@ -311,8 +318,8 @@ def ppe_matrix(x, ptr, idx, re, surface, coef):
         i = rows[r]
         q = indptr[r] + 1
         diag = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -336,8 +343,8 @@ def dirichlet_rhs(x, ptr, idx, re, surface, coef, p_surface):
         if surface[i]:
             continue
         s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             if surface[j]:
                 dx = x[j, 0] - x[i, 0]
                 dy = x[j, 1] - x[i, 1]
@@ -372,7 +379,7 @@ def near_surface(ptr, idx, surface):
         if surface[i]:
             out[i] = True
             continue
-        for k in range(ptr[i], ptr[i + 1]):
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
             if surface[idx[k]]:
                 out[i] = True
                 break
@@ -389,8 +396,8 @@ def normal_strain_rate(x, u, sidx, normals, ptr, idx, re):
         i = sidx[q]
         m = np.zeros((3, 3))
         b = np.zeros((3, 3))
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             r = np.empty(3)
             du = np.empty(3)
             for a in range(3):
@@ -427,8 +434,8 @@ def normal_pressure_gradient_rows(x, p, p0, rows, normals, beta, p_ref, ptr, idx
         n2 = normals[q, 2]
         a = 0.0
         b = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
@@ -458,8 +465,8 @@ def ppe_matrix_divergence(x, u, ptr, idx, re, surface, coef, div_coef):
         q = indptr[r] + 1
         diag = 0.0
         s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]

@@ -1,8 +1,9 @@
 # The stability suite: the heavier hard cases of tests/test_stability.py (marked slow) and the
 # 500 ms run, and, where the profile asks (stability.fault_tests), the fault tests of
 # tests/test_faults.py (issue 12: SIGKILL at every instant of a run and resume, a full disk,
-# concurrent runs, the CLI fuzz; ~20 min); each case with its outcome in the report, and the gate
-# fails when one fails (metric stability_failed_cases).
+# concurrent runs, the CLI fuzz; 408 s of the suite's 492 s in the full profile, 2026-12-17);
+# each case with its outcome in the report, and the gate fails when one fails (metric
+# stability_failed_cases).
 STABILITY_TESTS = ["tests/test_stability.py", "tests/test_mps_drop.py"]
 if PROF["stability"]["fault_tests"]:
     STABILITY_TESTS.append("tests/test_faults.py")

@@ -3,6 +3,7 @@ its own and with CPU-bound processes competing, for OpenMP's default (spinning) 
 passive wait levdrop sets (``levdrop/__init__.py``).  Prints a table.
 
     python benchmarks/bench_threads.py [--ratio 12] [--steps 15] [--competitors 2] [--repeats 2]
+        [--spin-counts N ...]
 
 Every configuration runs in a fresh process (libgomp reads OMP_WAIT_POLICY once, when it is
 loaded), one after the other and alternating over ``--repeats`` rounds, so that the other
@@ -12,8 +13,10 @@ after each measurement.  Columns: particle-steps per second of the a/ratio drop 
 ``bench_mps.py``), and the process CPU time per step (a spinning wait shows as CPU time well
 above the one-thread value).  "default" is libgomp's unset policy (spin ~300 000 iterations
 at every barrier, then sleep), reproduced by an empty OMP_WAIT_POLICY (libgomp then warns on
-stderr, suppressed here).  The load average is printed with the table: absolute numbers need an
-idle machine, the ratios within one round do not.
+stderr, suppressed here); ``--spin-counts`` adds libgomp's spinning wait cut to N iterations
+(GOMP_SPINCOUNT, policy "spin:N"), the middle ground between the two.  The load average is
+printed with the table: absolute numbers need an idle machine, the ratios within one round do
+not.
 """
 
 from __future__ import annotations
@@ -48,8 +51,16 @@ print(json.dumps({"n": drop.n, "wall": wall, "cpu": cpu}))
 BUSY = "while True: pass"
 
 
+def policy_env(policy: str) -> dict:
+    """The environment of a wait policy: "" (libgomp's default), "PASSIVE", or "spin:N" (libgomp
+    spinning N iterations at a barrier before it sleeps: GOMP_SPINCOUNT=N, OMP_WAIT_POLICY unset)."""
+    if policy.startswith("spin:"):
+        return {"OMP_WAIT_POLICY": "", "GOMP_SPINCOUNT": policy.split(":", 1)[1]}
+    return {"OMP_WAIT_POLICY": policy}
+
+
 def measure(ratio: float, steps: int, threads: int, policy: str, competitors: int) -> dict:
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), OMP_WAIT_POLICY=policy)
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), **policy_env(policy))
     busy = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(competitors)]
     try:
         time.sleep(0.5 if busy else 0.0)
@@ -75,12 +86,17 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=15)
     ap.add_argument("--competitors", type=int, default=2, help="busy-loop processes in the loaded columns")
     ap.add_argument("--repeats", type=int, default=2, help="alternating rounds; the best counts")
+    ap.add_argument(
+        "--spin-counts",
+        type=int,
+        nargs="*",
+        default=[],
+        help="also libgomp's spinning wait with these GOMP_SPINCOUNT values (policy spin:N)",
+    )
     args = ap.parse_args()
+    policies = ["", "PASSIVE"] + [f"spin:{n}" for n in args.spin_counts]
     configs = [
-        (policy, threads, comp)
-        for policy in ("", "PASSIVE")
-        for comp in (0, args.competitors)
-        for threads in (1, 2)
+        (policy, threads, comp) for policy in policies for comp in (0, args.competitors) for threads in (1, 2)
     ]
     best: dict = {}
     load0 = os.getloadavg()[0]
@@ -98,7 +114,7 @@ def main() -> None:
         f"{'wait policy':>12} {'competitors':>11} {'threads':>7} {'p-steps/s':>10} {'cpu ms/step':>11} "
         f"{'2 thr / 1 thr':>13} {'/ own idle 2 thr':>16}"
     )
-    for policy in ("", "PASSIVE"):
+    for policy in policies:
         idle2 = best[(policy, 2, 0)]["psteps"]
         for comp in (0, args.competitors):
             one = best[(policy, 1, comp)]["psteps"]

@@ -127,8 +127,8 @@ def coupled_point_settings(w):
 def _coupled_point_dir(name):
     """Where a coupled point's run is: a radius-sweep run that computes the same numbers
     (``same_computation``: in the full profile the a/12, 0.2 ms point is the sweep's a = 1.0 mm
-    run, its series equal byte for byte; only its snapshots differ, which add ~1 % to its
-    cost) is read from the sweep rather than run twice; otherwise its own run."""
+    run, its series equal byte for byte; only its snapshots differ, 0.6 % of that run's wall
+    time) is read from the sweep rather than run twice; otherwise its own run."""
     over = coupled_point_overrides(name)
     for r in SWEEP_RADII:
         if same_computation(ACC_SCENE, over, scene_file(SWEEP_SCENE), sweep_overrides(r)):

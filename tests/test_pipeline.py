@@ -1,7 +1,8 @@
 """The reduced CI profile of the whole pipeline passes the tolerance gate (issue 5).
 
 Runs `snakemake --cores 2 --config profile=ci` in a copy of the workflow (so a developer's
-full-profile results/ are not overwritten) and asserts that the gate passed: every metric
+full-profile results/ are not overwritten; ``conftest`` starts it beside the rest of the
+suite) and asserts that the gate passed: every metric
 of every figure inside its band (data/reference/tolerances.yaml, `ci:` entries say which
 bands differ for the reduced profile and why).  ~10 min on the 2-core machine; it is the
 check CI relies on to keep every figure's numbers within tolerance.
@@ -9,38 +10,27 @@ check CI relies on to keep every figure's numbers within tolerance.
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import sys
-from pathlib import Path
+import time
 
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-WORKFLOW_FILES = ["Snakefile", "workflow", "config", "data", "paper", "tests"]
+TIMEOUT_S = 40 * 60
 
 
 @pytest.fixture(scope="module")
-def ci_pipeline(tmp_path_factory):
-    work = tmp_path_factory.mktemp("pipeline")
-    for name in WORKFLOW_FILES:
-        src = ROOT / name
-        (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name)
-    snakemake = Path(sys.executable).with_name("snakemake")
-    cmd = [str(snakemake) if snakemake.exists() else "snakemake", "--cores", "2", "--config", "profile=ci"]
-    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=40 * 60)
-    return work, proc
+def ci_pipeline(ci_pipeline_in_background):
+    """(work directory, return code, output) of the pipeline that ``conftest`` started at the
+    session's start (these tests are sorted last and wait for it)."""
+    work, proc, log_path = ci_pipeline_in_background
+    proc.wait(timeout=max(1.0, TIMEOUT_S - (time.monotonic() - proc.started)))
+    return work, proc.returncode, log_path.read_text()
 
 
 def test_ci_profile_passes_the_gate(ci_pipeline):
-    work, proc = ci_pipeline
-    gate_lines = [
-        ln for ln in (proc.stdout + proc.stderr).splitlines() if "GATE FAIL" in ln or "Error in rule" in ln
-    ]
-    assert proc.returncode == 0, "pipeline failed:\n" + "\n".join(
-        gate_lines or (proc.stderr.splitlines()[-40:])
-    )
+    work, returncode, output = ci_pipeline
+    gate_lines = [ln for ln in output.splitlines() if "GATE FAIL" in ln or "Error in rule" in ln]
+    assert returncode == 0, "pipeline failed:\n" + "\n".join(gate_lines or output.splitlines()[-40:])
     assert (work / "results" / "gate.ok").exists()
     table = pd.read_csv(work / "results" / "metrics.csv")
     assert (table["status"] != "FAIL").all()

@@ -40,7 +40,7 @@ def test_ci_profile_passes_the_gate(ci_pipeline):
 
 
 def test_ci_report_numbers_come_from_the_metrics_table(ci_pipeline):
-    work, _ = ci_pipeline
+    work, _, _ = ci_pipeline
     # the metrics table offers a line break after each underscore (<wbr>): read the names without them
     html = (work / "results" / "report.html").read_text().replace("<wbr>", "")
     table = pd.read_csv(work / "results" / "metrics.csv")

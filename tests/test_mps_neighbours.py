@@ -6,12 +6,15 @@
 * ``ppe_matrix`` against a dense matrix assembled from the brute-force pairs;
 * the preconditioned CG solve of the PPE against a direct sparse solve, within the
   bound that its stopping rule guarantees; the two-level preconditioner symmetric
-  positive definite, also when its coarse space is stale;
+  positive definite, also when its coarse space is stale; the extrapolated warm start
+  solves the same system as the plain one, within that bound, in fewer iterations;
 * full MPS steps: the Verlet list gives bit-identical states to a fresh search every
   step, and two runs of the same state give identical numbers.
 """
 
 from __future__ import annotations
+
+import copy
 
 import numba
 import numpy as np
@@ -186,6 +189,33 @@ def test_ppe_solve_matches_direct_solve(kind):
     assert np.linalg.norm(pres[inner] - direct) <= (ev[-1] / ev[0]) * rtol * np.linalg.norm(direct)
     assert np.array_equal(pres[surf], psurf[surf]) and its > 0 and res <= rtol * (1 + 1e-6)
     assert kind == "jacobi" or drop.preconditioner.builds == 1  # the coarse correction was in use
+
+
+def test_the_extrapolated_warm_start_solves_the_same_system_in_fewer_iterations():
+    drop, dt = _drop_state(steps=8)
+    assert np.array_equal(drop.pressure_guess(), 2.0 * drop.pressure - drop.pressure_previous)
+    start = MPSDrop(drop.p, drop.x, drop.u)  # no solved pressure yet: the last one (zero) alone
+    assert start.pressure_previous is None and start.pressure_guess() is start.pressure
+    _, _, _, _, Amat, _ = _system(drop, dt)
+    ev = np.linalg.eigvalsh(Amat.toarray())
+    cond, rtol = ev[-1] / ev[0], drop.p.solver_rtol
+    its_plain, its_extrapolated = [], []
+    for _ in range(8):
+        plain = copy.deepcopy(drop)  # the same state and caches, started from P^n alone
+        plain.pressure_previous = None
+        its_plain.append(plain.step(dt).cg_iterations)
+        its_extrapolated.append(drop.step(dt).cg_iterations)
+        surf, inner = drop.surface, ~drop.surface
+        # the same system (its Dirichlet rows equal bit for bit) from two starts: CG stops at
+        # |b - A x| <= rtol |b|, so each solution is within cond(A) rtol of the exact one, and
+        # the two within twice that (cond from the spectrum eight steps earlier: 1 % margin)
+        assert np.array_equal(drop.surface, plain.surface)
+        assert np.array_equal(drop.pressure[surf], plain.pressure[surf])
+        diff = np.linalg.norm(drop.pressure[inner] - plain.pressure[inner])
+        assert diff <= 2.02 * cond * rtol * np.linalg.norm(plain.pressure[inner])
+    # measured: 12-13 against 14 iterations per step here (the two differ by 4-7e-9 against the
+    # bound's 2.8e-7, cond 13.7); 12.8 against 19.0 at a/12 (benchmarks/bench_mps.py)
+    assert sum(its_extrapolated) < sum(its_plain), (its_extrapolated, its_plain)
 
 
 def _dense_preconditioner(op, m):

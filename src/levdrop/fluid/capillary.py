@@ -242,14 +242,14 @@ def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, p
     nb, sidx = geo.neighbours, geo.surface_index
     system = drop.ppe_system(nb, geo.number_density, geo.surface, ustar, dt)
     if not p.surface_tension_on or len(sidx) < 4 or system.A is None:
-        return drop.solve_ppe_system(system, psurf, drop.pressure)
+        return drop.solve_ppe_system(system, psurf, drop.pressure_guess())
     # first iterate: the explicit surface pressure plus the implicit increment each particle
     # had at the last step (it changes slowly: fewer updates than starting from zero)
     last = getattr(drop, "capillary_increment", None)
     start = psurf.copy()
     if last is not None and last.shape == psurf.shape:
         start[sidx] += last[sidx]
-    pres, its, res = drop.solve_ppe_system(system, start, drop.pressure)
+    pres, its, res = drop.solve_ppe_system(system, start, drop.pressure_guess())
     normals = geo.normals
     L = SurfaceOperator(drop.x[sidx], normals, p.particle_spacing, p.curvature_radius_ratio)
     un_old = np.einsum("ij,ij->i", drop.u[sidx], normals)

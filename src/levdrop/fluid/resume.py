@@ -8,6 +8,9 @@ ORDER or a TOPOLOGY that the round-off follows:
   neighbours, so of every sum over them, follows the positions of its last fresh search;
 * the star triangulation of the surface points (``MPSDrop.surface_element_areas``), reused
   for up to ``step.TRIANGULATION_REUSE_STEPS`` steps: the area elements follow its triangles;
+* the pressure of the step before the last (``MPSDrop.pressure_previous``): the PPE's warm
+  start extrapolates from it (``MPSDrop.pressure_guess``), and the solution follows the start
+  within the solver's tolerance;
 * in a coupled run, the DPSM expansion of the drop-wall coupling (``acoustics.dpsm``: its
   centre and ball, kept while the drop stays inside it): the tractions follow it to ~1e-10.
 
@@ -30,6 +33,7 @@ from .step import MPSDrop
 
 NEIGHBOURS = "neighbour_reference"
 TRIANGLES = ("triangulation_surface", "triangulation_step", "triangulation_triangles")
+PREVIOUS_PRESSURE = "pressure_previous"
 
 
 def _providers(tractions) -> list:
@@ -51,6 +55,8 @@ def carried_state(drop: MPSDrop, tractions=None) -> dict[str, np.ndarray]:
     cache = drop._triangulation  # (surface index, step of the triangulation, triangles)
     if cache is not None:
         out.update(zip(TRIANGLES, (np.asarray(cache[0]), np.int64(cache[1]), np.asarray(cache[2]))))
+    if drop.pressure_previous is not None:
+        out[PREVIOUS_PRESSURE] = drop.pressure_previous
     return out
 
 
@@ -64,3 +70,5 @@ def restore_carried_state(drop: MPSDrop, arrays, tractions=None) -> None:
     if all(k in arrays for k in TRIANGLES):
         surface, step, triangles = (arrays[k] for k in TRIANGLES)
         drop._triangulation = (np.array(surface, copy=True), int(step), np.array(triangles, copy=True))
+    if PREVIOUS_PRESSURE in arrays:
+        drop.pressure_previous = np.array(arrays[PREVIOUS_PRESSURE], dtype=np.float64, copy=True)

@@ -10,7 +10,8 @@ Outputs (all written atomically, ``levdrop.io``):
   the end: t (s), step, positions (N, 3) m, velocity (N, 3) m/s, pressure (N,) Pa,
   surface (N,) bool, d_ref (N,) reference number densities (for --resume), spacing, and
   the step's caches (``fluid.resume``: the Verlet list's reference positions, the surface
-  triangulation) so that a resumed run continues bit for bit;
+  triangulation, the previous step's pressure of the PPE's warm start) so that a resumed
+  run continues bit for bit;
   in a run with acoustic tractions also prad (N,) Pa and tau (N, 3) Pa, the radiation
   pressure and Reynolds shear applied at that step (zero off the surface).
 * while running, ``timeseries.partial.csv`` (rewritten at every snapshot, a readable copy)
@@ -270,11 +271,13 @@ class _GoodState:
 
     def __init__(self, drop: MPSDrop, n_rows: int):
         self.x, self.u, self.p = drop.x.copy(), drop.u.copy(), drop.pressure.copy()
+        self.p_previous = drop.pressure_previous
         self.t, self.steps, self.n_rows = drop.t, drop.steps, n_rows
         self.surface = drop.surface.copy()
 
     def restore(self, drop: MPSDrop) -> None:
         drop.x, drop.u, drop.pressure, drop.t, drop.steps = self.x, self.u, self.p, self.t, self.steps
+        drop.pressure_previous = self.p_previous
         drop.surface = self.surface
 
 

@@ -193,6 +193,9 @@ class MPSDrop:
         self.t = float(t)
         self.n = len(self.x)
         self.pressure = np.zeros(self.n) if pressure is None else np.asarray(pressure, float).copy()
+        # the pressure of the step before ``pressure`` (None until two steps have solved one):
+        # the PPE's warm start extrapolates from both (``pressure_guess``)
+        self.pressure_previous: np.ndarray | None = None
         self.surface = np.zeros(self.n, bool)
         self.kappa = np.zeros(0)
         self.surface_index = np.zeros(0, np.int64)
@@ -416,6 +419,7 @@ class MPSDrop:
             )
         self.u = unew
         self.x = self.x + dt * self.u
+        self.pressure_previous = self.pressure if self.steps > 0 else None  # step 0's is the zero start
         self.pressure = pres
         self.surface = geo.surface
         self.kappa = geo.curvature
@@ -447,7 +451,19 @@ class MPSDrop:
         with N as Jacobi's does (~N^(1/3)), or plain ``jacobi`` (the benchmark's reference).
         Returns (pressure, CG iterations, relative residual)."""
         system = self.ppe_system(nb, d, surf, ustar, dt)
-        return self.solve_ppe_system(system, psurf, self.pressure)
+        return self.solve_ppe_system(system, psurf, self.pressure_guess())
+
+    def pressure_guess(self) -> np.ndarray:
+        """CG's warm start for this step's PPE: the linear extrapolation 2 P^n - P^(n-1) of the
+        last two steps' pressures (P^n alone until there are two).  The pressure changes smoothly
+        from step to step, so the extrapolation starts CG nearer the solution: 19.1 -> 13.1
+        iterations per step at a/12 (l = 2 drop, steps 10-60; a quadratic extrapolation gave
+        13.0, no better; paper/mps.md section 6).  It changes the solution only within the
+        solver's tolerance (numerics.mps.solver_rtol); a snapshot carries P^(n-1) so that a
+        resume starts the same way (``resume.carried_state``)."""
+        if self.pressure_previous is None:
+            return self.pressure
+        return 2.0 * self.pressure - self.pressure_previous
 
     def ppe_system(self, nb, d, surf, ustar, dt) -> "PPESystem":
         """The matrix, source and preconditioner of eq. (11) at this step (``solve_ppe_system``

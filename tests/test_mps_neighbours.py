@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numba
 import numpy as np
@@ -173,7 +174,14 @@ def test_ppe_solve_matches_direct_solve(kind):
     if kind == "two_level":  # the coarse correction also at this small size (default: N >= 2 000)
         drop.preconditioner = PPEPreconditioner(aggregate_size=4.0 * drop.p.particle_spacing, min_rows=0)
     ustar = drop.u + 1e-3 * np.random.default_rng(2).standard_normal(drop.u.shape)
-    pres, its, res = drop.solve_ppe(nb, d, surf, ustar, psurf, dt)
+    geo = dataclasses.replace(
+        drop.geometry(),
+        neighbours=nb,
+        pair_weights=ops.pair_weights(drop.x, nb.ptr, nb.idx, drop.p.influence_radius),
+        number_density=d,
+        surface=surf,
+    )
+    pres, its, res = drop.solve_ppe(geo, ustar, psurf, dt)
     # the right-hand side, rebuilt independently of solve_ppe's code path
     p = drop.p
     div = ops.divergence(drop.x, ustar, nb.ptr, nb.idx, p.influence_radius, 3 / drop.d_lattice)

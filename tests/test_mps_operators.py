@@ -70,11 +70,12 @@ def test_operators_exact_on_linear_and_quadratic_fields():
     # linear field, and lap u for u = (y^2, 0, 0) up to the cubic lattice's
     # fourth-moment anisotropy (sum w e_x^2 e_y^2 is 6 % below its isotropic value 1/15)
     _, _, m2 = ops.kernel_sums(x, nb.ptr, nb.idx, re)
+    pw = ops.pair_weights(x, nb.ptr, nb.idx, re)
     deep = _interior_mask(x, 2 * re + 1e-9)
-    vis = ops.viscous_central(x, x @ G.T, nb.ptr, nb.idx, re, 30.0 / m2)
+    vis = ops.viscous_central(x, x @ G.T, nb.ptr, nb.idx, pw, 30.0 / m2)
     assert np.abs(vis[deep]).max() < 1e-9 * np.abs(G).max()
     u = np.column_stack([x[:, 1] ** 2, 0 * x[:, 0], 0 * x[:, 0]])
-    vis = ops.viscous_central(x, u, nb.ptr, nb.idx, re, 30.0 / m2)
+    vis = ops.viscous_central(x, u, nb.ptr, nb.idx, pw, 30.0 / m2)
     assert np.allclose(vis[deep, 0], 2.0, rtol=0.07)
     assert np.abs(vis[deep, 1:]).max() < 1e-9
 
@@ -89,9 +90,10 @@ def test_conservative_operators_conserve_momentum_and_angular_momentum():
     p = rng.standard_normal(len(x))
     nb = neighbour_list(x, re)
     d, dvec, m2 = ops.kernel_sums(x, nb.ptr, nb.idx, re)
+    pw = ops.pair_weights(x, nb.ptr, nb.idx, re)
     noforce = np.zeros(len(x), bool)  # no surface term: every pair antisymmetric and central
     f = ops.pressure_gradient_conservative(x, p, p.min(), noforce, nb.ptr, nb.idx, re, 1.0)
-    v = ops.viscous_central(x, u, nb.ptr, nb.idx, re, 30.0 / m2)
+    v = ops.viscous_central(x, u, nb.ptr, nb.idx, pw, 30.0 / m2)
     for force in (f, v):
         scale = np.abs(force).sum()
         assert np.abs(force.sum(0)).max() < 1e-12 * scale  # round-off of the pair sums
@@ -100,7 +102,7 @@ def test_conservative_operators_conserve_momentum_and_angular_momentum():
     # Laplacian does not near the surface (the article's counter-torque, STUDY section 7)
     om = np.array([0.0, 0.0, 10.0])
     ur = np.cross(om, x)
-    assert np.abs(ops.viscous_central(x, ur, nb.ptr, nb.idx, re, 30.0 / m2)).max() < 1e-9
+    assert np.abs(ops.viscous_central(x, ur, nb.ptr, nb.idx, pw, 30.0 / m2)).max() < 1e-9
     lap = ops.laplacian_vector(x, ur, nb.ptr, nb.idx, re, 1.0)
     assert np.cross(x, lap).sum(0)[2] < 0  # a torque against the spin
 

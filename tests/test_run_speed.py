@@ -108,9 +108,9 @@ def test_run_reports_its_split(tmp_path):
 
 
 def test_fused_kernels_equal_the_separate_ones_bit_for_bit():
-    """The one-pass kernels of the step (Verlet filter + kernel sums, PPE matrix + divergence)
-    must give exactly the numbers of the kernels they fuse: same pairs, same order, same
-    operations."""
+    """The one-pass kernels of the step (Verlet filter + kernel sums + pair weights, PPE matrix +
+    divergence) must give exactly the numbers of the kernels they fuse: same pairs, same order,
+    same operations."""
     from levdrop.fluid import operators as ops
     from levdrop.fluid.neighbours import NeighbourSearch
 
@@ -122,14 +122,15 @@ def test_fused_kernels_equal_the_separate_ones_bit_for_bit():
     rng = np.random.default_rng(1)
     x2 = x + rng.normal(size=x.shape) * 1e-3 * p.particle_spacing  # within the skin
     u = rng.normal(size=x.shape) * 1e-2  # a velocity with a divergence to compare
-    nb, d, dvec, m2 = search.with_sums(x2, re)
+    nb, d, dvec, m2, pw = search.with_sums(x2, re)
     assert search.fresh_searches == 1  # the kept list was used
     fresh = neighbour_list(x2, re)
     assert np.array_equal(nb.ptr, fresh.ptr) and np.array_equal(nb.idx, fresh.idx)
     for fused, sep in zip((d, dvec, m2), ops.kernel_sums(x2, nb.ptr, nb.idx, re)):
         assert np.array_equal(fused, sep)
+    assert np.array_equal(pw, ops.pair_weights(x2, nb.ptr, nb.idx, re))
     surf = d < 0.9 * d.max()
-    fused = ops.ppe_matrix_divergence(x2, u, nb.ptr, nb.idx, re, surf, 2.0, 0.5)
+    fused = ops.ppe_matrix_divergence(x2, u, nb.ptr, nb.idx, pw, surf, 2.0, 0.5)
     for a, b in zip(fused[:4], ops.ppe_matrix(x2, nb.ptr, nb.idx, re, surf, 2.0)):
         assert np.array_equal(a, b)
     div = ops.divergence(x2, u, nb.ptr, nb.idx, re, 0.5)

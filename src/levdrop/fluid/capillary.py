@@ -95,7 +95,7 @@ surface_tension_schemes: Registry = Registry("numerics.mps.surface_tension_schem
 @surface_tension_schemes.register("explicit")
 def explicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, psurf, dt):
     """p_s = P_rad + sigma kappa(x^n): one pressure solve (the article's scheme)."""
-    return drop.solve_ppe(geo.neighbours, geo.number_density, geo.surface, ustar, psurf, dt)
+    return drop.solve_ppe(geo, ustar, psurf, dt)
 
 
 @njit(cache=True, parallel=True)
@@ -239,8 +239,8 @@ def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, p
     """p_s with the linearised new-time curvature increment sigma a dt L (u_n^{n+1} - u_n^n),
     solved with eq. (11) by the preconditioned fixed point of the module docstring."""
     p = drop.p
-    nb, sidx = geo.neighbours, geo.surface_index
-    system = drop.ppe_system(nb, geo.number_density, geo.surface, ustar, dt)
+    sidx = geo.surface_index
+    system = drop.ppe_system(geo, ustar, dt)
     if not p.surface_tension_on or len(sidx) < 4 or system.A is None:
         return drop.solve_ppe_system(system, psurf, drop.pressure_guess())
     # first iterate: the explicit surface pressure plus the implicit increment each particle

@@ -201,12 +201,14 @@ def _filter(x, ptr, idx, r2):
 @njit(cache=True, parallel=True)
 def _filter_sums(x, ptr, idx, r2, re):
     """``_filter`` and, over the pairs it keeps, the kernel sums of ``operators.kernel_sums``
-    (number density, deficiency vector, second moment) in the same pass: the same pairs in the
-    same order and the same operations, so the sums are bit for bit kernel_sums' over the
-    filtered list, without reading every pair a second time."""
+    (number density, deficiency vector, second moment) and each kept pair's weight
+    (``operators.pair_weights``) in the same pass: the same pairs in the same order and the
+    same operations, so the sums and weights are bit for bit those kernels' over the filtered
+    list, without reading every pair a second time."""
     n = x.shape[0]
     cnt = np.empty(n, np.int64)
     tmp = np.empty(idx.shape[0], np.int32)
+    wtmp = np.empty(idx.shape[0])
     d = np.zeros(n)
     dvec = np.zeros((n, 3))
     m2 = np.zeros(n)
@@ -224,10 +226,11 @@ def _filter_sums(x, ptr, idx, r2, re):
             dz = x[j, 2] - x[i, 2]
             rr = dx * dx + dy * dy + dz * dz
             if rr < r2:
-                tmp[k] = j
-                k += 1
                 r = np.sqrt(rr)
                 w = re / r - 1.0 if r < re else 0.0
+                tmp[k] = j
+                wtmp[k] = w
+                k += 1
                 s += w
                 v0 += w * dx / rr
                 v1 += w * dy / rr
@@ -239,7 +242,7 @@ def _filter_sums(x, ptr, idx, r2, re):
         dvec[i, 1] = v1
         dvec[i, 2] = v2
         m2[i] = q2
-    return cnt, tmp, d, dvec, m2
+    return cnt, tmp, wtmp, d, dvec, m2
 
 
 @njit(cache=True, parallel=True)
@@ -249,6 +252,16 @@ def _compact(ptr, tmp, optr, oidx):
         a = ptr[i]
         for k in range(optr[i + 1] - optr[i]):
             oidx[optr[i] + k] = tmp[a + k]
+
+
+@njit(cache=True, parallel=True)
+def _compact_values(ptr, tmp, optr, out):
+    """``_compact`` for a per-pair value (the weights of ``_filter_sums``)."""
+    n = optr.shape[0] - 1
+    for i in prange(n):
+        a = ptr[i]
+        for k in range(optr[i + 1] - optr[i]):
+            out[optr[i] + k] = tmp[a + k]
 
 
 class NeighbourSearch:
@@ -315,16 +328,20 @@ class NeighbourSearch:
         return NeighbourList(ptr, idx, radius)
 
     def with_sums(self, x: np.ndarray, radius: float):
-        """(neighbour list, d, deficiency vector, second moment) at ``radius`` = r_e: the list of
-        ``__call__`` and ``operators.kernel_sums`` over it, from one pass over the kept list when
-        it is still valid (``_filter_sums``: bit for bit the same numbers)."""
+        """(neighbour list, d, deficiency vector, second moment, pair weights) at ``radius`` = r_e:
+        the list of ``__call__``, ``operators.kernel_sums`` and ``operators.pair_weights`` over
+        it, from one pass over the kept list when it is still valid (``_filter_sums``: bit for
+        bit the same numbers)."""
         x = np.ascontiguousarray(x, dtype=np.float64)
         if self._valid_for(x, radius):
             self.calls += 1
             big = self._list
-            cnt, tmp, d, dvec, m2 = _filter_sums(x, big.ptr, big.idx, radius * radius, radius)
-            return (self._compacted(big, cnt, tmp, radius), d, dvec, m2)
+            cnt, tmp, wtmp, d, dvec, m2 = _filter_sums(x, big.ptr, big.idx, radius * radius, radius)
+            nb = self._compacted(big, cnt, tmp, radius)
+            weights = np.empty(len(nb.idx))
+            _compact_values(big.ptr, wtmp, nb.ptr, weights)
+            return nb, d, dvec, m2, weights
         nb = self(x, radius)
-        from .operators import kernel_sums
+        from .operators import kernel_sums, pair_weights
 
-        return (nb, *kernel_sums(x, nb.ptr, nb.idx, radius))
+        return (nb, *kernel_sums(x, nb.ptr, nb.idx, radius), pair_weights(x, nb.ptr, nb.idx, radius))

@@ -48,6 +48,23 @@ def weight(r, re):
 
 
 @njit(cache=True, parallel=True)
+def pair_weights(x, ptr, idx, re):
+    """The kernel weight w(|r_ij|) of every pair of the list, in its order (the pair kernels
+    below that take ``w`` read it instead of a square root and a division per pair; computed
+    with the same operations as ``weight(np.sqrt(r2), re)``, so their numbers do not change)."""
+    n = x.shape[0]
+    w = np.empty(idx.shape[0])
+    for i in prange(n):
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2]
+            w[k] = weight(np.sqrt(dx * dx + dy * dy + dz * dz), re)
+    return w
+
+
+@njit(cache=True, parallel=True)
 def kernel_sums(x, ptr, idx, re):
     """Number density d_i = sum w, deficiency vector sum w r_ij / r^2, second moment sum w r^2."""
     n = x.shape[0]
@@ -101,8 +118,9 @@ def divergence(x, u, ptr, idx, re, coef):
 
 
 @njit(cache=True, parallel=True)
-def viscous_central(x, u, ptr, idx, re, a_loc):
-    """sum_j (A_i + A_j)/2 w (u_ij . e_ij) e_ij : central pair forces (times nu -> acceleration)."""
+def viscous_central(x, u, ptr, idx, pw, a_loc):
+    """sum_j (A_i + A_j)/2 w (u_ij . e_ij) e_ij : central pair forces (times nu -> acceleration);
+    ``pw`` the pairs' weights (``pair_weights``)."""
     n = x.shape[0]
     out = np.zeros((n, 3))
     for i in prange(n):
@@ -115,7 +133,7 @@ def viscous_central(x, u, ptr, idx, re, a_loc):
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            w = weight(np.sqrt(r2), re)
+            w = pw[k]
             proj = ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy + (u[j, 2] - u[i, 2]) * dz) / r2
             c = 0.5 * (a_loc[i] + a_loc[j]) * w * proj
             a0 += c * dx
@@ -185,7 +203,7 @@ def pressure_gradient_conservative(x, p, p0, surface, ptr, idx, re, coef):
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, ptr, idx, re, coef):
+def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, ptr, idx, pw, coef):
     """grad P_i as ``pressure_gradient_conservative``, with the surface particles'
     boundary term along their fitted outward normal n_i.
 
@@ -200,7 +218,8 @@ def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, p
     the surface whatever the lattice.  ``normals`` (N, 3): the fitted outward normal of
     each surface particle (rows of interior particles unused).  ``beta`` (N,), ``p_ref``:
     the area correction of the surface pressure's departure from its mean p_ref
-    (``terms.boundary_area_factor``); beta = 0 gives the plain projection.
+    (``terms.boundary_area_factor``); beta = 0 gives the plain projection.  ``pw``: the pairs'
+    weights (``pair_weights``).
     """
     n = x.shape[0]
     out = np.zeros((n, 3))
@@ -217,7 +236,7 @@ def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, p
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            w = weight(np.sqrt(r2), re) / r2
+            w = pw[k] / r2
             c = ((p[i] - p0) + (p[j] - p0)) * w
             a0 += c * dx
             a1 += c * dy
@@ -450,10 +469,11 @@ def normal_pressure_gradient_rows(x, p, p0, rows, normals, beta, p_ref, ptr, idx
 
 
 @njit(cache=True, parallel=True)
-def ppe_matrix_divergence(x, u, ptr, idx, re, surface, coef, div_coef):
+def ppe_matrix_divergence(x, u, ptr, idx, pw, surface, coef, div_coef):
     """``ppe_matrix`` and, on its interior rows, ``divergence`` of u (zero on surface particles,
     whose rows the PPE does not have) from one pass over the pairs: the same operations in
-    the same order as the two kernels, so bit for bit their numbers, reading each pair once."""
+    the same order as the two kernels, so bit for bit their numbers, reading each pair once;
+    ``pw`` the pairs' weights (``pair_weights``)."""
     n = x.shape[0]
     row_of, rows, indptr = _ppe_layout(ptr, idx, surface)
     m = rows.shape[0]
@@ -471,7 +491,7 @@ def ppe_matrix_divergence(x, u, ptr, idx, re, surface, coef, div_coef):
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            w = weight(np.sqrt(r2), re)
+            w = pw[k]
             diag += w
             s += ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy + (u[j, 2] - u[i, 2]) * dz) * w / r2
             if not surface[j]:

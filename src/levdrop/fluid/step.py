@@ -132,6 +132,9 @@ class ParticleGeometry:
     """What a step derives from the positions before any force (``MPSDrop.geometry``)."""
 
     neighbours: NeighbourList
+    # w(r_ij) of every pair of ``neighbours`` at these positions, in its order: the step's pair
+    # kernels read it (``operators.pair_weights``) instead of a square root and a division each
+    pair_weights: np.ndarray
     number_density: np.ndarray  # d_i = sum_j w(r_ij), (N,)
     deficiency: np.ndarray  # deficiency vector sum_j w r_ij / r^2, (N, 3)
     second_moment: np.ndarray  # sum_j w r^2, (N,)
@@ -252,10 +255,11 @@ class MPSDrop:
         re = p.influence_radius
         with timer.stage("neighbours"):
             if isinstance(search, NeighbourSearch):  # the kept list filtered and summed in one pass
-                nb, d, dvec, m2 = search.with_sums(self.x, re)
+                nb, d, dvec, m2, weights = search.with_sums(self.x, re)
             else:
                 nb = search(self.x, re)
                 d, dvec, m2 = ops.kernel_sums(self.x, nb.ptr, nb.idx, re)
+                weights = ops.pair_weights(self.x, nb.ptr, nb.idx, re)
         with timer.stage("surface"):
             surf = detect_surface(
                 self.x, nb, d, dvec, self.d_lattice, method=p.surface_detection, threshold=p.surface_threshold
@@ -265,7 +269,7 @@ class MPSDrop:
         # without surface tension no curvature is computed, and no curvature stage recorded
         with timer.stage("curvature") if p.surface_tension_on else contextlib.nullcontext():
             kappa, normals, points = self._surface_geometry(sidx, normals0)
-        return ParticleGeometry(nb, d, dvec, m2, surf, sidx, kappa, normals, points)
+        return ParticleGeometry(nb, weights, d, dvec, m2, surf, sidx, kappa, normals, points)
 
     def surface_element_areas(self, points, sidx):
         """Area elements of the surface points and the enclosed volume, the triangulation
@@ -441,7 +445,7 @@ class MPSDrop:
         rhat /= np.linalg.norm(rhat, axis=1, keepdims=True)
         return -1.5 * eta0 / a * U[None, :] - 3.0 * eta0 * np.cross(Om[None, :], rhat)
 
-    def solve_ppe(self, nb, d, surf, ustar, psurf, dt):
+    def solve_ppe(self, geo: ParticleGeometry, ustar, psurf, dt):
         """Eq. (11) on the interior particles; returns the full pressure (surface rows = Dirichlet).
 
         scipy's conjugate gradients, warm started from the previous pressure, preconditioned
@@ -450,31 +454,31 @@ class MPSDrop:
         plain Jacobi below 2 000 interior particles), whose iteration count does not grow
         with N as Jacobi's does (~N^(1/3)), or plain ``jacobi`` (the benchmark's reference).
         Returns (pressure, CG iterations, relative residual)."""
-        system = self.ppe_system(nb, d, surf, ustar, dt)
+        system = self.ppe_system(geo, ustar, dt)
         return self.solve_ppe_system(system, psurf, self.pressure_guess())
 
     def pressure_guess(self) -> np.ndarray:
         """CG's warm start for this step's PPE: the linear extrapolation 2 P^n - P^(n-1) of the
         last two steps' pressures (P^n alone until there are two).  The pressure changes smoothly
-        from step to step, so the extrapolation starts CG nearer the solution: 19.1 -> 13.1
-        iterations per step at a/12 (l = 2 drop, steps 10-60; a quadratic extrapolation gave
-        13.0, no better; paper/mps.md section 6).  It changes the solution only within the
+        from step to step, so the extrapolation starts CG nearer the solution: 19.0 -> 12.8
+        iterations per step at a/12 (``benchmarks/bench_mps.py``; a quadratic extrapolation
+        gave 13.0, no better; paper/mps.md section 6).  It changes the solution only within the
         solver's tolerance (numerics.mps.solver_rtol); a snapshot carries P^(n-1) so that a
         resume starts the same way (``resume.carried_state``)."""
         if self.pressure_previous is None:
             return self.pressure
         return 2.0 * self.pressure - self.pressure_previous
 
-    def ppe_system(self, nb, d, surf, ustar, dt) -> "PPESystem":
+    def ppe_system(self, geo: ParticleGeometry, ustar, dt) -> "PPESystem":
         """The matrix, source and preconditioner of eq. (11) at this step (``solve_ppe_system``
         solves it for a Dirichlet surface pressure; the semi-implicit surface tension solves it
         for several, ``capillary``)."""
         p = self.p
-        re = p.influence_radius
+        nb, d, surf = geo.neighbours, geo.number_density, geo.surface
         lap = 2 * DIM / (self.lam0 * self.d_lattice)  # MPS Laplacian coefficient
         # the matrix and div u* of the interior rows in one pass (the surface rows are Dirichlet)
         row_of, indptr, indices, data, div = ops.ppe_matrix_divergence(
-            self.x, ustar, nb.ptr, nb.idx, re, surf, lap, DIM / self.d_lattice
+            self.x, ustar, nb.ptr, nb.idx, geo.pair_weights, surf, lap, DIM / self.d_lattice
         )
         inner = row_of >= 0
         m = int(inner.sum())

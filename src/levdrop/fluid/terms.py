@@ -41,7 +41,7 @@ def central_viscosity(drop: MPSDrop, geo: ParticleGeometry) -> np.ndarray:
     that has lost most of its neighbours."""
     nb = geo.neighbours
     a_loc = 2 * DIM * (DIM + 2) / np.maximum(geo.second_moment, 0.25 * drop.m2_bulk)
-    return ops.viscous_central(drop.x, drop.u, nb.ptr, nb.idx, drop.p.influence_radius, a_loc)
+    return ops.viscous_central(drop.x, drop.u, nb.ptr, nb.idx, geo.pair_weights, a_loc)
 
 
 @viscosity_operators.register("standard")
@@ -176,7 +176,7 @@ def _normal_boundary_gradient(drop: MPSDrop, geo: ParticleGeometry, pressure, be
         p_ref,
         nb.ptr,
         nb.idx,
-        drop.p.influence_radius,
+        geo.pair_weights,
         DIM / drop.d_lattice,
     )
 

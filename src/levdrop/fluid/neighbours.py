@@ -247,21 +247,13 @@ def _filter_sums(x, ptr, idx, r2, re):
 
 @njit(cache=True, parallel=True)
 def _compact(ptr, tmp, optr, oidx):
+    """Each row's kept entries of ``tmp`` (row i from ptr[i]) into the compact rows of ``optr``:
+    the neighbour indices, or a per-pair value (the weights of ``_filter_sums``)."""
     n = optr.shape[0] - 1
     for i in prange(n):
         a = ptr[i]
         for k in range(optr[i + 1] - optr[i]):
             oidx[optr[i] + k] = tmp[a + k]
-
-
-@njit(cache=True, parallel=True)
-def _compact_values(ptr, tmp, optr, out):
-    """``_compact`` for a per-pair value (the weights of ``_filter_sums``)."""
-    n = optr.shape[0] - 1
-    for i in prange(n):
-        a = ptr[i]
-        for k in range(optr[i + 1] - optr[i]):
-            out[optr[i] + k] = tmp[a + k]
 
 
 class NeighbourSearch:
@@ -339,7 +331,7 @@ class NeighbourSearch:
             cnt, tmp, wtmp, d, dvec, m2 = _filter_sums(x, big.ptr, big.idx, radius * radius, radius)
             nb = self._compacted(big, cnt, tmp, radius)
             weights = np.empty(len(nb.idx))
-            _compact_values(big.ptr, wtmp, nb.ptr, weights)
+            _compact(big.ptr, wtmp, nb.ptr, weights)
             return nb, d, dvec, m2, weights
         nb = self(x, radius)
         from .operators import kernel_sums, pair_weights

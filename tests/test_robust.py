@@ -318,6 +318,23 @@ def test_kill_between_snapshot_and_series_resumes_exactly(reference, tmp_path):
         same_run(reference, out)
 
 
+def test_a_semi_implicit_run_killed_at_a_snapshot_resumes_exactly(tmp_path):
+    """The semi-implicit surface tension starts each step's fixed point from the last step's
+    implicit increment (``capillary``): a snapshot must carry it, or the resumed run would
+    differ within the fixed point's tolerance.  SIGKILL after the second snapshot, --resume:
+    byte for byte the uninterrupted run."""
+    semi = ("--set=numerics.mps.surface_tension_scheme=semi_implicit",)
+    ref = tmp_path / "reference"
+    res = main_in_process(small_run(ref, *semi))
+    assert res.returncode == 0, res.stderr
+    out = tmp_path / "killed"
+    killed = run_cli(small_run(out, *semi), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    res = main_in_process(small_run(out, "--resume", *semi))
+    assert res.returncode == 0, res.stderr
+    same_run(ref, out)
+
+
 def test_disk_full_leaves_nothing_half_written_and_resumes_exactly(reference, tmp_path):
     """ENOSPC injected inside the journal append and inside a snapshot's write: exit 4, one line
     naming the file and what to do, no temporary left, the journal cut back to whole rows; the

@@ -245,7 +245,7 @@ def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, p
         return drop.solve_ppe_system(system, psurf, drop.pressure_guess())
     # first iterate: the explicit surface pressure plus the implicit increment each particle
     # had at the last step (it changes slowly: fewer updates than starting from zero)
-    last = getattr(drop, "capillary_increment", None)
+    last = drop.capillary_increment
     start = psurf.copy()
     if last is not None and last.shape == psurf.shape:
         start[sidx] += last[sidx]

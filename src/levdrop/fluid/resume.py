@@ -11,6 +11,9 @@ ORDER or a TOPOLOGY that the round-off follows:
 * the pressure of the step before the last (``MPSDrop.pressure_previous``): the PPE's warm
   start extrapolates from it (``MPSDrop.pressure_guess``), and the solution follows the start
   within the solver's tolerance;
+* with the semi-implicit surface tension, the last step's implicit increment of the surface
+  pressure (``MPSDrop.capillary_increment``), where the next step's fixed point starts
+  (``capillary``): its result follows the start within the fixed point's tolerance;
 * in a coupled run, the DPSM expansion of the drop-wall coupling (``acoustics.dpsm``: its
   centre and ball, kept while the drop stays inside it): the tractions follow it to ~1e-10.
 
@@ -34,6 +37,7 @@ from .step import MPSDrop
 NEIGHBOURS = "neighbour_reference"
 TRIANGLES = ("triangulation_surface", "triangulation_step", "triangulation_triangles")
 PREVIOUS_PRESSURE = "pressure_previous"
+CAPILLARY_INCREMENT = "capillary_increment"
 
 
 def _providers(tractions) -> list:
@@ -57,6 +61,8 @@ def carried_state(drop: MPSDrop, tractions=None) -> dict[str, np.ndarray]:
         out.update(zip(TRIANGLES, (np.asarray(cache[0]), np.int64(cache[1]), np.asarray(cache[2]))))
     if drop.pressure_previous is not None:
         out[PREVIOUS_PRESSURE] = drop.pressure_previous
+    if drop.capillary_increment is not None:
+        out[CAPILLARY_INCREMENT] = drop.capillary_increment
     return out
 
 
@@ -72,3 +78,5 @@ def restore_carried_state(drop: MPSDrop, arrays, tractions=None) -> None:
         drop._triangulation = (np.array(surface, copy=True), int(step), np.array(triangles, copy=True))
     if PREVIOUS_PRESSURE in arrays:
         drop.pressure_previous = np.array(arrays[PREVIOUS_PRESSURE], dtype=np.float64, copy=True)
+    if CAPILLARY_INCREMENT in arrays:
+        drop.capillary_increment = np.array(arrays[CAPILLARY_INCREMENT], dtype=np.float64, copy=True)

@@ -271,13 +271,13 @@ class _GoodState:
 
     def __init__(self, drop: MPSDrop, n_rows: int):
         self.x, self.u, self.p = drop.x.copy(), drop.u.copy(), drop.pressure.copy()
-        self.p_previous = drop.pressure_previous
+        self.p_previous, self.increment = drop.pressure_previous, drop.capillary_increment
         self.t, self.steps, self.n_rows = drop.t, drop.steps, n_rows
         self.surface = drop.surface.copy()
 
     def restore(self, drop: MPSDrop) -> None:
         drop.x, drop.u, drop.pressure, drop.t, drop.steps = self.x, self.u, self.p, self.t, self.steps
-        drop.pressure_previous = self.p_previous
+        drop.pressure_previous, drop.capillary_increment = self.p_previous, self.increment
         drop.surface = self.surface
 
 

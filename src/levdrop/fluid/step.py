@@ -199,6 +199,9 @@ class MPSDrop:
         # the pressure of the step before ``pressure`` (None until two steps have solved one):
         # the PPE's warm start extrapolates from both (``pressure_guess``)
         self.pressure_previous: np.ndarray | None = None
+        # the semi-implicit surface tension's last implicit increment of the surface pressure,
+        # where its next fixed point starts (``capillary``; None before the first such step)
+        self.capillary_increment: np.ndarray | None = None
         self.surface = np.zeros(self.n, bool)
         self.kappa = np.zeros(0)
         self.surface_index = np.zeros(0, np.int64)

@@ -32,7 +32,8 @@ def pytest_collection_modifyitems(items):
 
 @pytest.fixture(scope="session", autouse=True)
 def ci_pipeline_in_background(request, tmp_path_factory):
-    """(work directory, the running snakemake process, its log file) when the pipeline's tests
+    """(work directory, the running snakemake process, its log file, its start on the monotonic
+    clock) when the pipeline's tests
     are selected, else None.  At the session's end a pipeline still running (the session was
     interrupted, or stopped at a first failure) is stopped with its jobs (its process group)."""
     if not any(item.path.name == PIPELINE_TESTS for item in request.session.items):
@@ -47,8 +48,7 @@ def ci_pipeline_in_background(request, tmp_path_factory):
     log_path = work / "snakemake.log"
     with log_path.open("w") as log:
         proc = subprocess.Popen(cmd, cwd=work, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    proc.started = time.monotonic()
-    yield work, proc, log_path
+    yield work, proc, log_path, time.monotonic()
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=60)

@@ -187,7 +187,8 @@ def test_ppe_solve_matches_direct_solve(kind):
     div = ops.divergence(drop.x, ustar, nb.ptr, nb.idx, p.influence_radius, 3 / drop.d_lattice)
     src = p.density / dt * div - p.density * p.density_correction / dt**2 * (d - drop.d_ref) / drop.d_ref
     lap = 6.0 / (drop.lam0 * drop.d_lattice)
-    b = (-src + ops.dirichlet_rhs(drop.x, nb.ptr, nb.idx, p.influence_radius, surf, lap, psurf))[inner]
+    pw = ops.pair_weights(drop.x, nb.ptr, nb.idx, p.influence_radius)
+    b = (-src + ops.dirichlet_rhs(nb.ptr, nb.idx, pw, surf, lap, psurf))[inner]
     direct = spsolve(Amat.tocsc(), b)
     rtol = p.solver_rtol
     # CG stops at |b - A x| <= rtol |b|; then |x - x*| <= cond(A) rtol |x*| (cond from the spectrum)

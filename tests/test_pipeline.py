@@ -4,7 +4,8 @@ Runs `snakemake --cores 2 --config profile=ci` in a copy of the workflow (so a d
 full-profile results/ are not overwritten; ``conftest`` starts it beside the rest of the
 suite) and asserts that the gate passed: every metric
 of every figure inside its band (data/reference/tolerances.yaml, `ci:` entries say which
-bands differ for the reduced profile and why).  ~10 min on the 2-core machine; it is the
+bands differ for the reduced profile and why).  ~5 min alone on the 2-core machine, ~9 beside
+the rest of the suite; it is the
 check CI relies on to keep every figure's numbers within tolerance.
 """
 
@@ -22,8 +23,8 @@ TIMEOUT_S = 40 * 60
 def ci_pipeline(ci_pipeline_in_background):
     """(work directory, return code, output) of the pipeline that ``conftest`` started at the
     session's start (these tests are sorted last and wait for it)."""
-    work, proc, log_path = ci_pipeline_in_background
-    proc.wait(timeout=max(1.0, TIMEOUT_S - (time.monotonic() - proc.started)))
+    work, proc, log_path, started = ci_pipeline_in_background
+    proc.wait(timeout=max(1.0, TIMEOUT_S - (time.monotonic() - started)))
     return work, proc.returncode, log_path.read_text()
 
 

@@ -354,9 +354,10 @@ def ppe_matrix(x, ptr, idx, re, surface, coef):
 
 
 @njit(cache=True, parallel=True)
-def dirichlet_rhs(x, ptr, idx, re, surface, coef, p_surface):
-    """sum over surface neighbours j of coef w_ij P_j, for each particle (used on interior rows)."""
-    n = x.shape[0]
+def dirichlet_rhs(ptr, idx, pw, surface, coef, p_surface):
+    """sum over surface neighbours j of coef w_ij P_j, for each particle (used on interior rows);
+    ``pw`` the pairs' weights (``pair_weights``)."""
+    n = ptr.shape[0] - 1
     out = np.zeros(n)
     for i in prange(n):
         if surface[i]:
@@ -365,10 +366,7 @@ def dirichlet_rhs(x, ptr, idx, re, surface, coef, p_surface):
         for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
             j = np.uintp(idx[k])
             if surface[j]:
-                dx = x[j, 0] - x[i, 0]
-                dy = x[j, 1] - x[i, 1]
-                dz = x[j, 2] - x[i, 2]
-                s += weight(np.sqrt(dx * dx + dy * dy + dz * dz), re) * p_surface[j]
+                s += pw[k] * p_surface[j]
         out[i] = coef * s
     return out
 

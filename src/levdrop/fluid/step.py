@@ -486,7 +486,7 @@ class MPSDrop:
         inner = row_of >= 0
         m = int(inner.sum())
         if m == 0:
-            return PPESystem(nb, surf, inner, lap, None, None, None)
+            return PPESystem(nb, geo.pair_weights, surf, inner, lap, None, None, None)
         src = p.density / dt * div
         if p.density_correction > 0:
             src = src - p.density * p.density_correction / dt**2 * (d - self.d_ref) / self.d_ref
@@ -494,7 +494,7 @@ class MPSDrop:
         itype = np.int32 if len(data) < 2**31 else np.int64
         A = sp.csr_matrix((data, indices.astype(itype, copy=False), indptr.astype(itype)), shape=(m, m))
         M = self.preconditioner.operator(A, np.flatnonzero(inner), self.x)
-        return PPESystem(nb, surf, inner, lap, A, M, src)
+        return PPESystem(nb, geo.pair_weights, surf, inner, lap, A, M, src)
 
     def solve_ppe_system(self, system: "PPESystem", psurf, guess, rtol=None, with_source=True):
         """Solve ``system`` for the Dirichlet surface pressure ``psurf`` (N,; surface rows used),
@@ -506,7 +506,7 @@ class MPSDrop:
             return pres, 0, 0.0
         nb, surf, inner, A = system.nb, system.surface, system.inner, system.A
         # -lap P = -src  with the Dirichlet neighbours moved to the right-hand side
-        b = ops.dirichlet_rhs(self.x, nb.ptr, nb.idx, p.influence_radius, surf, system.lap, psurf)
+        b = ops.dirichlet_rhs(nb.ptr, nb.idx, system.pair_weights, surf, system.lap, psurf)
         if with_source:
             b = -system.source + b
         x0 = np.ascontiguousarray(guess[inner])
@@ -539,6 +539,7 @@ class PPESystem:
     (``inner``), its preconditioner M, the source (N,), the Laplacian coefficient."""
 
     nb: NeighbourList
+    pair_weights: np.ndarray  # of nb's pairs (``ParticleGeometry.pair_weights``)
     surface: np.ndarray
     inner: np.ndarray
     lap: float

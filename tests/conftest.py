@@ -19,6 +19,10 @@ from pathlib import Path
 
 import pytest
 
+# the suite is hermetic: a developer's on-disk DPSM wall cache (levdrop.acoustics.wall_cache)
+# is not used, so the counts of factorisations the tests check are the process's own
+os.environ.pop("LEVDROP_CACHE", None)
+
 ROOT = Path(__file__).resolve().parents[1]
 WORKFLOW_FILES = ["Snakefile", "workflow", "config", "data", "paper", "tests"]
 PIPELINE_TESTS = "test_pipeline.py"

@@ -283,7 +283,11 @@ def run_coupled(scene: Scene, out_dir, resume: bool = False, progress: bool = Tr
                 "mps_substeps": per(mps),
             },
             "solver_reuse": {
-                name: {"wall_factorisations": sv.wall_factorisations, "expansion_builds": sv.expansion_builds}
+                name: {
+                    "wall_factorisations": sv.wall_factorisations,
+                    "wall_cache_loads": sv.wall_cache_loads,
+                    "expansion_builds": sv.expansion_builds,
+                }
                 for name, sv in provider.acoustics.solvers.items()
             },
             "n_collocation": provider.n_collocation,

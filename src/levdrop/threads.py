@@ -60,3 +60,27 @@ def serial_blas():
         yield
     finally:
         fn(prev)
+
+
+def lapack_threads() -> int | None:
+    """How many threads scipy's LAPACK (its own bundled OpenBLAS, not numpy's) uses, or None
+    when that BLAS is not found (then the caller cannot tell; ``acoustics.wall_cache``
+    does not cache).  OpenBLAS's LU differs in the last bits between thread counts."""
+    import ctypes
+    import glob
+    import os
+
+    import scipy.linalg  # noqa: F401  (loads the library, so the handle below is the same)
+
+    libdir = os.path.join(os.path.dirname(os.path.dirname(scipy.linalg.__file__)), os.pardir, "scipy.libs")
+    for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in ("scipy_openblas_get_num_threads", "openblas_get_num_threads"):
+            fn = getattr(lib, name, None)
+            if fn is not None:
+                fn.restype = ctypes.c_int
+                return int(fn())
+    return None

@@ -2,6 +2,7 @@
 # scene helpers, the `levdrop run` arguments of a derived run, and what each file adds to
 # the report.
 import json
+import os
 import re
 import shlex
 from pathlib import Path
@@ -31,6 +32,18 @@ TOLERANCES = "data/reference/tolerances.yaml"
 # the spinning-drop study in the report and the accuracy tables (`--config rotating=true`;
 # snakemake passes the value as the string "true", the schema accepts both spellings)
 ROTATING = str(config.get("rotating", False)).lower() == "true"
+
+# The jobs share their DPSM wall factorisations through an on-disk cache (~3 s per drive
+# and job otherwise; levdrop.acoustics.wall_cache: keyed by everything the factors depend
+# on, so a loaded entry is the bits a job would compute). A LEVDROP_CACHE of the caller's
+# environment is kept.
+os.environ.setdefault("LEVDROP_CACHE", str(Path("results/cache").resolve()))
+
+# Scheduling on 2 cores (rule `priority:`): the two-thread jobs first (initial_stress,
+# acoustic_checks: they need both cores free, and at the end of a run they waited for it
+# while one core idled), then the longest (stability_suite), the chain coupled_run ->
+# equilibrium -> equilibrium_curve that ends the study, and the 3D k-Wave box; the rest
+# fills in. Measured in the full profile at 11bee8a: 48 s of one idle core at the end.
 
 # what each rule file contributes to the report: metrics JSON, figures, tables, benchmarks
 REPORT_METRICS = []

@@ -22,6 +22,7 @@ rule coupled_run:
     params:
         sets=lambda w: run_settings(scene_radius(w.case), RUNS["end_time"]),
     threads: 1
+    priority: 15
     resources:
         mem_mb=3000,
         runtime=60,

@@ -15,6 +15,7 @@ rule equilibrium:
         result="results/{case}/equilibrium.json",
         metrics="results/{case}/equilibrium_metrics.json",
     threads: 1
+    priority: 12
     resources:
         mem_mb=3000,
     log:
@@ -56,6 +57,7 @@ if EQ.get("curve"):
         params:
             settings=EQ["curve"],
         threads: 1
+        priority: 12
         resources:
             mem_mb=3000,
             runtime=60,

@@ -18,6 +18,7 @@ rule stability_suite:
     params:
         faults="tests/test_faults.py" if PROF["stability"]["fault_tests"] else "",
     threads: 1
+    priority: 20
     resources:
         mem_mb=3000,
         runtime=60,

@@ -76,9 +76,10 @@ from scipy.linalg import lapack
 
 from ..geometry import SurfacePoints, box_surface, face_axis_sign, fibonacci_sphere, sphere_surface
 from ..scene import FACES, Box, DPSMNumerics, Drive, Medium, Scene, SceneError
-from ..threads import serial_blas
+from ..threads import lapack_threads, serial_blas
 from . import green
 from .field import face_scale, mode_coefficient
+from .wall_cache import WallCache, from_environment, wall_key
 
 COND_LIMIT = 1.0 / (np.finfo(float).eps * 1e3)  # ~4.5e12: <= ~1e-3 relative error left
 # Wall conditions are imposed on the mean normal velocity over q x q midpoint sub-points of
@@ -421,6 +422,7 @@ class DPSMSolver:
         dpsm_numerics: DPSMNumerics,
         compression: Compression = Compression(),
         points_per_cell: int = POINTS_PER_CELL,
+        cache: WallCache | None = None,
     ):
         if not frequency > 0:
             raise ValueError(f"frequency must be > 0 Hz (got {frequency!r})")
@@ -438,7 +440,9 @@ class DPSMSolver:
             raise ValueError(f"points_per_cell must be an integer >= 1 (got {points_per_cell!r})")
         self.points_per_cell = int(points_per_cell)
         self.wall_tangents = wall_cell_tangents(box, self.wall, dpsm_numerics.wall_source_spacing)
+        self.cache = cache
         self.wall_factorisations = 0
+        self.wall_cache_loads = 0
         self.expansion_builds = 0
         self.expansion_build_seconds = 0.0  # summed over every build (a run reports it apart)
         self.timings: dict[str, float] = {}
@@ -453,7 +457,35 @@ class DPSMSolver:
 
     # ----------------------------------------------------------------- walls
     def _factorise_walls(self) -> None:
+        """M_WW's LU, from the wall cache when one is given and holds it (``wall_cache``)."""
         t0 = time.perf_counter()
+        key = None
+        threads = lapack_threads()
+        if self.cache is not None and threads is not None:
+            tu, tv = self.wall_tangents
+            key = wall_key(
+                {
+                    "points": self.wall.points,
+                    "normals": self.wall.normals,
+                    "tu": tu,
+                    "tv": tv,
+                    "sources": self.wall_sources,
+                },
+                {
+                    "k": self.k,
+                    "omega": self.omega,
+                    "rho0": self.rho0,
+                    "points_per_cell": self.points_per_cell,
+                },
+                threads,
+            )
+            fact = self.cache.load(key, self.n_wall)
+            if fact is not None:
+                self._wall_lu = fact
+                self.wall_cache_loads += 1
+                self.condition_number = fact[3]
+                self.timings.update(wall_cache_load=time.perf_counter() - t0)
+                return
         M = self._wall_rows(self.wall_sources)
         t1 = time.perf_counter()
         self._wall_lu = _equilibrated_lu(M)
@@ -462,6 +494,8 @@ class DPSMSolver:
         self.wall_factorisations += 1
         self.condition_number = self._wall_lu[3]
         self.timings.update(wall_assembly=t1 - t0, wall_factorisation=t2 - t1)
+        if key is not None:
+            self.cache.store(key, self._wall_lu)
 
     def _wall_rows(self, sources: np.ndarray) -> np.ndarray:
         """Rows of the wall conditions for ``sources``: cell-averaged normal velocity."""
@@ -807,7 +841,8 @@ def solver_for(box: Box, medium: Medium, frequency: float, dpsm_numerics: DPSMNu
     """A cached solver per (box, medium, frequency, wall numerics): the wall LU is built once.
 
     The drop's settings do not enter the key (they are passed to ``solve``), so drops of
-    other radii or offsets re-use the same factorised walls."""
+    other radii or offsets re-use the same factorised walls.  Across processes, the
+    factors are kept in ``LEVDROP_CACHE`` when it is set (``wall_cache``)."""
     walls = (
         dpsm_numerics.wall_source_spacing,
         dpsm_numerics.wall_source_offset,
@@ -824,7 +859,9 @@ def _wall_solver(box, medium, frequency, walls, dpsm_numerics) -> DPSMSolver:
     if key not in _WALL_SOLVERS:
         if len(_WALL_SOLVERS) >= 4:  # a few drives/settings at a time; each holds an n_W^2 LU
             _WALL_SOLVERS.pop(next(iter(_WALL_SOLVERS)))
-        _WALL_SOLVERS[key] = DPSMSolver(box, medium, frequency, dpsm_numerics, points_per_cell=walls[2])
+        _WALL_SOLVERS[key] = DPSMSolver(
+            box, medium, frequency, dpsm_numerics, points_per_cell=walls[2], cache=from_environment()
+        )
     return _WALL_SOLVERS[key]
 
 

@@ -117,7 +117,8 @@ class WallCache:
             self._evict(keep=self.path(key))
         except OSError as err:
             _warn_once(
-                f"could not write the DPSM wall cache in {self.directory} ({err.strerror or err}); going on without it"
+                f"could not write the DPSM wall cache in {self.directory} ({err.strerror or err}); "
+                "going on without it"
             )
 
     def _evict(self, keep: Path) -> None:

@@ -13,7 +13,7 @@ import pytest
 from levdrop.acoustics import wall_cache
 from levdrop.acoustics.dpsm import DPSMSolver
 from levdrop.scene import load_scene
-from levdrop.threads import lapack_threads
+from levdrop.threads import lapack_identity
 
 SCENE = load_scene("data/scenes/article_a1p0.yaml")
 # the article's box with 12 mm wall cells: 338 sources, a build of ~0.1 s
@@ -21,7 +21,7 @@ NUMERICS = dataclasses.replace(SCENE.numerics.dpsm, wall_source_spacing=12e-3, w
 FREQ = SCENE.drive("f1").frequency
 
 pytestmark = pytest.mark.skipif(
-    lapack_threads() is None, reason="scipy's OpenBLAS not found: nothing is cached"
+    lapack_identity() is None, reason="scipy's OpenBLAS not found: nothing is cached"
 )
 
 
@@ -60,10 +60,12 @@ def test_another_input_or_thread_count_is_another_entry(cache):
     other = solver(cache, medium=lossier)
     assert (other.wall_factorisations, other.wall_cache_loads) == (1, 0)
     assert len(list(cache.directory.glob("*.walls.npz"))) == 2
-    # OpenBLAS's LU differs in the last bits between thread counts: the count is in the key
+    # OpenBLAS's LU differs in the last bits between thread counts (and CPU kernels): the
+    # LAPACK as it runs is in the key
     args = ({"a": np.arange(3.0)}, {"k": 1 + 2j})
-    assert wall_cache.wall_key(*args, 1) != wall_cache.wall_key(*args, 2)
-    assert wall_cache.wall_key(*args, 1) == wall_cache.wall_key(*args, 1)
+    one, two = "OpenBLAS 0.3.28 | Haswell | 1 threads", "OpenBLAS 0.3.28 | Haswell | 2 threads"
+    assert wall_cache.wall_key(*args, one) != wall_cache.wall_key(*args, two)
+    assert wall_cache.wall_key(*args, one) == wall_cache.wall_key(*args, one)
 
 
 @pytest.mark.parametrize("damage", ["truncated", "empty", "other_key"])

@@ -62,15 +62,18 @@ def serial_blas():
         fn(prev)
 
 
-def lapack_threads() -> int | None:
-    """How many threads scipy's LAPACK (its own bundled OpenBLAS, not numpy's) uses, or None
-    when that BLAS is not found (then the caller cannot tell; ``acoustics.wall_cache``
-    does not cache).  OpenBLAS's LU differs in the last bits between thread counts."""
+def lapack_identity() -> str | None:
+    """What decides the bits of scipy's LAPACK results here: its bundled OpenBLAS's build
+    (``get_config``), the CPU kernel it chose at load (``get_corename``: another CPU model
+    picks another kernel) and its thread count (OpenBLAS's LU differs in the last bits
+    between thread counts).  None when that library is not found (another BLAS; then
+    ``acoustics.wall_cache`` does not cache).  scipy's LAPACK uses its own OpenBLAS, not
+    numpy's (``serial_blas``)."""
     import ctypes
     import glob
     import os
 
-    import scipy.linalg  # noqa: F401  (loads the library, so the handle below is the same)
+    import scipy.linalg  # loads the library, so the handle below is the same
 
     libdir = os.path.join(os.path.dirname(os.path.dirname(scipy.linalg.__file__)), os.pardir, "scipy.libs")
     for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
@@ -78,9 +81,11 @@ def lapack_threads() -> int | None:
             lib = ctypes.CDLL(path)
         except OSError:
             continue
-        for name in ("scipy_openblas_get_num_threads", "openblas_get_num_threads"):
-            fn = getattr(lib, name, None)
-            if fn is not None:
-                fn.restype = ctypes.c_int
-                return int(fn())
+        for prefix in ("scipy_openblas", "openblas"):
+            names = [f"{prefix}_get_{what}" for what in ("config", "corename", "num_threads")]
+            if all(hasattr(lib, n) for n in names):
+                config, core, threads = (getattr(lib, n) for n in names)
+                config.restype = core.restype = ctypes.c_char_p
+                threads.restype = ctypes.c_int
+                return f"{config().decode()} | {core().decode()} | {int(threads())} threads"
     return None

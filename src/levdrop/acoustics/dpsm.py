@@ -76,7 +76,7 @@ from scipy.linalg import lapack
 
 from ..geometry import SurfacePoints, box_surface, face_axis_sign, fibonacci_sphere, sphere_surface
 from ..scene import FACES, Box, DPSMNumerics, Drive, Medium, Scene, SceneError
-from ..threads import lapack_threads, serial_blas
+from ..threads import lapack_identity, serial_blas
 from . import green
 from .field import face_scale, mode_coefficient
 from .wall_cache import WallCache, from_environment, wall_key
@@ -460,8 +460,8 @@ class DPSMSolver:
         """M_WW's LU, from the wall cache when one is given and holds it (``wall_cache``)."""
         t0 = time.perf_counter()
         key = None
-        threads = lapack_threads()
-        if self.cache is not None and threads is not None:
+        lapack = lapack_identity()
+        if self.cache is not None and lapack is not None:
             tu, tv = self.wall_tangents
             key = wall_key(
                 {
@@ -477,7 +477,7 @@ class DPSMSolver:
                     "rho0": self.rho0,
                     "points_per_cell": self.points_per_cell,
                 },
-                threads,
+                lapack,
             )
             fact = self.cache.load(key, self.n_wall)
             if fact is not None:

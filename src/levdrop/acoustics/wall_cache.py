@@ -12,14 +12,16 @@ the variable nothing is cached, as before.
 Exactness: an entry is found by the SHA-256 of everything the factors depend on, namely
 the matrix's inputs (wall points, normals, cell tangents, sources, k, omega, rho0,
 points per cell), the source text of the modules that assemble and factorise it
-(``green``, ``dpsm``), the numpy, scipy and numba versions, and the number of threads
-of scipy's LAPACK (``threads.lapack_threads``).  So an edit of the assembly misses the
-cache and never reuses stale factors.  The thread count is in the key because OpenBLAS's
-LU with two threads differs from one in the last bits (measured on the article's walls):
-without it a cache filled by a two-thread job would give a one-thread job other numbers
-than it computes itself.  With it, a loaded entry is the same bits the process would have
-computed, so a run's numbers do not depend on the cache (``tests/test_wall_cache.py``).
-When that thread count cannot be read (another BLAS) nothing is cached.
+(``green``, ``dpsm``), the numpy, scipy and numba versions, and scipy's LAPACK as it
+runs in this process: its OpenBLAS build, the CPU kernel it chose and its thread count
+(``threads.lapack_identity``).  So an edit of the assembly misses the cache and never
+reuses stale factors.  The LAPACK is in the key because OpenBLAS's LU with two threads
+differs from one in the last bits (measured on the article's walls), and another CPU
+model (a cluster's nodes sharing one cache) picks another kernel: without it a cache
+filled by one job would give another other numbers than it computes itself.  With it, a
+loaded entry is the same bits the process would have computed, so a run's numbers do not
+depend on the cache (``tests/test_wall_cache.py``).  When that LAPACK cannot be read
+(another BLAS) nothing is cached.
 
 Safety: an entry is written atomically (``io.atomic_path``), so a reader sees a whole
 file or none, and two jobs writing the same entry write the same bytes. A damaged or
@@ -66,11 +68,11 @@ def _code_fingerprint() -> str:
     return h.hexdigest()
 
 
-def wall_key(arrays: dict[str, np.ndarray], scalars: dict[str, complex | float | int], threads: int) -> str:
+def wall_key(arrays: dict[str, np.ndarray], scalars: dict[str, complex | float | int], lapack: str) -> str:
     """The entry's name: SHA-256 of the matrix's inputs (arrays by their bytes, scalars by repr),
-    the LAPACK thread count and the code."""
+    the LAPACK that factorises it (``threads.lapack_identity``) and the code."""
     h = hashlib.sha256()
-    h.update(f"levdrop wall factorisation v{_FORMAT}, {threads} LAPACK threads\n".encode())
+    h.update(f"levdrop wall factorisation v{_FORMAT}\nLAPACK {lapack}\n".encode())
     h.update(_code_fingerprint().encode())
     for name in sorted(arrays):
         a = np.ascontiguousarray(arrays[name])

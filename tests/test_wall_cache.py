@@ -118,3 +118,31 @@ def test_the_scene_solvers_use_the_cache_the_environment_names(tmp_path, monkeyp
     assert wall_cache.from_environment() is None
     monkeypatch.delenv(wall_cache.ENV)
     assert wall_cache.from_environment() is None
+
+
+def test_a_coupled_run_writes_the_same_bytes_with_the_cache_empty_full_or_unset(tmp_path):
+    """Three `levdrop run`s of the coupled smoke scene (0.6 ms, three couplings): without the
+    cache, filling it, loading from it. The series byte for byte equal; the third loaded both
+    drives' walls and factorised none."""
+    import json
+
+    from robust_cases import run_cli
+
+    scene = "data/scenes/coupled_smoke.yaml"
+    sets = ["--set=numerics.end_time=6e-4", "--set=numerics.snapshot_interval=2e-4"]
+    cache = {wall_cache.ENV: str(tmp_path / "cache")}
+    runs = {"unset": {}, "fill": cache, "load": cache}
+    for name, env in runs.items():
+        res = run_cli(["run", scene, "--out", str(tmp_path / name), *sets], env=env, timeout=600)
+        assert res.returncode == 0, res.stderr
+    series = {name: (tmp_path / name / "timeseries.csv").read_bytes() for name in runs}
+    assert series["unset"] == series["fill"] == series["load"]
+    reuse = {
+        n: json.loads((tmp_path / n / "metrics.json").read_text())["coupling"]["solver_reuse"] for n in runs
+    }
+    assert all(r == {"wall_factorisations": 1, "wall_cache_loads": 0} for r in _walls(reuse["fill"]))
+    assert all(r == {"wall_factorisations": 0, "wall_cache_loads": 1} for r in _walls(reuse["load"]))
+
+
+def _walls(reuse):
+    return [{k: v for k, v in drive.items() if k.startswith("wall_")} for drive in reuse.values()]

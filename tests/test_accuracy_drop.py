@@ -79,3 +79,23 @@ def test_coupled_rows_against_the_finest_run(tmp_path):
     )  # finest spacing series: a/5 at 0.2 ms
     h = table[table.reference.str.endswith(": H")]["error"]
     assert np.allclose(h, 0.0)
+
+
+def test_a_coupled_points_cost_leaves_out_the_wall_factorisation(tmp_path):
+    """The walls are a fixed cost per box (and ~0 from the wall cache): a point's cost is the
+    run's time less metrics.json's coupling.wall_factorisation_seconds, cold cache or warm."""
+    t = np.linspace(0, 0.005, 51)
+    frame = pd.DataFrame({"t": t, "omega_z": -10.0 * t, "H": 1.2 + 0 * t})
+    costs = {}
+    for cache, walls in (("cold", 5.0), ("warm", 0.4)):
+        dirs = {}
+        for r, dt in ((5, 0.1), (5, 0.2), (5, 0.4), (4, 0.2)):
+            d = fake_run(tmp_path / cache / f"c{r}_{dt}", frame, wall=20.0 + walls)
+            m = json.loads((d / "metrics.json").read_text())
+            m["cpu_seconds"] = 16.0 + walls
+            m["coupling"] = {"wall_factorisation_seconds": walls}
+            (d / "metrics.json").write_text(json.dumps(m))
+            dirs[(r, dt)] = d
+        table = ad.coupled_table(dirs, CI)
+        costs[cache] = table[["wall_seconds", "cpu_seconds"]].to_numpy()
+    assert np.allclose(costs["cold"], [20.0, 16.0]) and np.allclose(costs["warm"], costs["cold"])

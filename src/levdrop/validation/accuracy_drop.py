@@ -9,7 +9,8 @@ functions here turn the run directories into rows of the shared table format of
 ``validation.accuracy`` (stage, knob, series, setting, label, x, reference, metric, error,
 wall_seconds, is_default, ...), so that its summary (cheapest setting per target, fitted
 orders, figure per stage) serves these stages too.  wall_seconds = the run's own wall time
-(metrics.json), cpu_seconds its process CPU time when recorded.
+(metrics.json), cpu_seconds its process CPU time when recorded, both without a coupled
+run's wall factorisation (``_times``).
 
 Which points run is a profile's ``accuracy`` section (config/profiles/*.yaml): full —
 spacing a/6, a/8, a/10, a/12 (the study's) and time step safety factors 0.25, 0.5 (the
@@ -76,7 +77,18 @@ def _run(run_dir) -> tuple[dict, pd.DataFrame]:
 
 
 def _times(m: dict) -> dict:
-    return {"wall_seconds": float(m["wall_seconds"]), "cpu_seconds": float(m.get("cpu_seconds", math.nan))}
+    """The run's wall and CPU time, less the DPSM walls' factorisation of a coupled run.
+
+    The walls are a fixed cost per box and drive, the same at every setting of the knobs a
+    table varies, and ~0 when they come from the wall cache (``acoustics.wall_cache``; the
+    pipeline's jobs share it): without subtracting them, a point's cost would depend on
+    whether another job had filled the cache first.  They run in a one-thread job on one
+    BLAS thread, so their CPU time is their wall time."""
+    walls = float(m.get("coupling", {}).get("wall_factorisation_seconds", 0.0))
+    return {
+        "wall_seconds": float(m["wall_seconds"]) - walls,
+        "cpu_seconds": float(m.get("cpu_seconds", math.nan)) - walls,
+    }
 
 
 def mps_table(scene_osc, run_dirs: dict, settings: Mapping) -> pd.DataFrame:

@@ -151,3 +151,95 @@ def test_torque_free_boundary_is_refused_with_an_external_pressure():
     raw_scene = Path(__file__).resolve().parents[1] / "data" / "scenes" / "article_a1p0.yaml"
     with pytest.raises(SceneError, match="^numerics.mps.boundary_pressure"):
         load_scene(raw_scene, {"numerics.mps.boundary_pressure": "normal_area_torque_free"})
+
+
+def test_renormalised_free_gradient_is_exact_for_a_linear_pressure_and_exerts_no_net_force_or_torque():
+    """boundary_pressure = renormalised_free (fluid/terms.py): the renormalised gradient is exact
+    for a linear pressure at every particle, the one-sided surface ones included (where the pair
+    form sees about half of the normal gradient); on a pressure with a twist the net force and
+    torque of the gradient are removed to round-off by a shift and a rigid rotation field of the
+    surface particles' rows only."""
+    from levdrop.fluid import operators as ops
+    from levdrop.fluid.terms import pressure_gradients
+
+    a, l0 = 1.0e-3, 1.0e-3 / 6
+    x, u = initial_particles((0, 0, 0), a, l0, lattice="ring_shells", deformation_l2=-0.2)
+    params = MPSParameters(
+        density=1260.0,
+        surface_tension=0.0634,
+        kinematic_viscosity=2e-5,
+        particle_spacing=l0,
+        boundary_pressure="renormalised_free",
+    )
+    drop = MPSDrop(params, x, u)
+    geo = drop.geometry()
+    nb = geo.neighbours
+    G = np.array([3.0e4, -1.0e4, 2.0e4])  # Pa/m
+    rows = np.arange(drop.n, dtype=np.int64)
+    g = ops.pressure_gradient_renormalised_rows(drop.x, 50.0 + x @ G, rows, nb.ptr, nb.idx, geo.pair_weights)
+    assert np.abs(g - G).max() < 1e-9 * np.abs(G).max()
+    pair = pressure_gradients["conservative"](
+        MPSDrop(
+            MPSParameters(
+                density=1260.0,
+                surface_tension=0.0634,
+                kinematic_viscosity=2e-5,
+                particle_spacing=l0,
+                boundary_pressure="normal",
+            ),
+            x,
+            u,
+        ),
+        geo,
+        50.0 + x @ G,
+        None,
+    )
+    sidx = geo.surface_index
+    assert np.abs(pair[sidx] - G).max() > 0.3 * np.abs(G).max()  # the pair form's one-sided surface rows
+    r = x - x.mean(axis=0)
+    pressure = 100.0 + 4.0e4 * r[:, 0] * r[:, 2] / a + 3.0e7 * r[:, 0] * r[:, 1] + x @ G
+    raw = ops.pressure_gradient_renormalised_rows(drop.x, pressure, rows, nb.ptr, nb.idx, geo.pair_weights)
+    free = pressure_gradients["conservative"](drop, geo, pressure, None)
+    scale = np.abs(raw).sum()
+    assert np.linalg.norm(free.sum(axis=0)) < 1e-12 * scale
+    assert np.linalg.norm(np.cross(r, free).sum(axis=0)) < 1e-12 * scale * a
+    assert np.all(free[~geo.surface] == raw[~geo.surface])
+
+
+def test_renormalised_free_surface_sits_at_the_layers_half_thickness():
+    """The surface of renormalised_free (``MPSDrop._surface_offset_geometry``) is l0/2 outside the
+    outer shell of the undeformed drop, within a few percent of l0, and on the spheroid start of a
+    spinning drop further out at the equator than at the poles (the stretched outer layer), so
+    that the body the surface points enclose has the particles' second-moment aspect ratio."""
+    a, l0 = 1.0e-3, 1.0e-3 / 8
+    for eps, check in ((0.0, "round"), (-0.12, "oblate")):
+        x, u = initial_particles((0, 0, 0), a, l0, lattice="ring_shells", deformation_l2=eps)
+        offsets = {}
+        for name in ("normal_area", "renormalised_free"):
+            params = MPSParameters(
+                density=1260.0,
+                surface_tension=0.0634,
+                kinematic_viscosity=2e-5,
+                particle_spacing=l0,
+                boundary_pressure=name,
+            )
+            drop = MPSDrop(params, x, u)
+            geo = drop.geometry()
+            s = geo.surface_index
+            offsets[name] = (
+                np.einsum("ij,ij->i", geo.surface_points - x[s], geo.normals),
+                np.abs(geo.normals[:, 2]),
+            )
+        h, nz = offsets["renormalised_free"]
+        assert np.allclose(offsets["normal_area"][0], 0.5 * l0, rtol=1e-3, atol=0.0)
+        if check == "round":
+            assert abs(h.mean() / l0 - 0.5) < 0.03 and h.std() < 0.03 * l0
+        else:
+            assert h[nz < 0.2].mean() > 0.51 * l0 and h[nz > 0.95].mean() < 0.46 * l0
+
+
+def test_renormalised_free_is_refused_with_gravity_or_an_external_pressure():
+    scenes = Path(__file__).resolve().parents[1] / "data" / "scenes"
+    for name in ("article_a1p0.yaml", "mps_free_fall.yaml"):
+        with pytest.raises(SceneError, match="^numerics.mps.boundary_pressure"):
+            load_scene(scenes / name, {"numerics.mps.boundary_pressure": "renormalised_free"})

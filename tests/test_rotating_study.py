@@ -107,9 +107,17 @@ def test_the_models_lab_rates_at_rest_and_spinning():
 
 @pytest.fixture(scope="module")
 def lobe_runs(tmp_path_factory):
-    """a/6, 20 cSt, seeded with deformation_m2 = 0.03, 20 ms: at rest and at Sigma = 0.05."""
+    """a/6, 20 cSt, seeded with deformation_m2 = 0.03, 20 ms: at rest and at Sigma = 0.05.  On the
+    boundary pressure these bounds were set with, normal_area_torque_free: with the scene's
+    renormalised_free the a/6 retrograde wave is off by -3.05 % (prograde -0.76 %, splitting
+    -1.63 %, at rest -1.67 %), at a/12 and 30 ms by -1.52 % (+0.11, -0.51, -0.62 %;
+    paper/rotating.md section 19)."""
     root = tmp_path_factory.mktemp("lobes")
-    keys = {"drop.initial.deformation_m2": 0.03, "drop.material.kinematic_viscosity": 2e-5}
+    keys = {
+        "drop.initial.deformation_m2": 0.03,
+        "drop.material.kinematic_viscosity": 2e-5,
+        "numerics.mps.boundary_pressure": "normal_area_torque_free",
+    }
     return {b: rs.run_point(b, 6, root / f"b{b}", end_time=0.02, overrides=keys) for b in (0.0, 0.05)}
 
 

@@ -30,8 +30,11 @@ effects: [surface_tension, viscosity]
 numerics:
   mps:
     particle_spacing: null
-    # a free drop: the surface pressure's net torque is a discretisation error, removed (fluid/
-    # terms.py; a two-lobed drop keeps its L to 1e-5 instead of losing 2 % in 20 ms at a/6)
-    boundary_pressure: normal_area_torque_free
+    # a free drop: the renormalised pressure gradient (exact for a linear pressure up to the
+    # surface) with its net force and torque removed, the Dirichlet pressure at the particle
+    # centres and the surface at the outer layer's half thickness (fluid/terms.py, fluid/step.py;
+    # paper/rotating.md section 19): the equilibrium shapes within 0.1 % of H - 1 at a/12 where
+    # normal_area_torque_free (the pair form, torque removed) was 10-20 % too round at Sigma >= 0.2
+    boundary_pressure: renormalised_free
   end_time: 0.025
   snapshot_interval: 5.0e-3

@@ -689,15 +689,21 @@ def _check_physics(s: Scene) -> None:
 
 def _check_torque_free_boundary(s: Scene) -> None:
     """The torque-free boundary pressure (fluid/terms.py) removes every torque of the surface
-    pressure, so it is for a free drop: a radiation or prescribed pressure may torque it."""
-    if s.numerics.mps.boundary_pressure != "normal_area_torque_free":
+    pressure, so it is for a free drop: a radiation or prescribed pressure may torque it;
+    renormalised_free removes the pressure gradient's net force as well, so gravity too is refused."""
+    bp = s.numerics.mps.boundary_pressure
+    if bp not in ("normal_area_torque_free", "renormalised_free"):
         return
-    external = [e for e in ("radiation_pressure", "prescribed_traction") if e in s.effects]
+    # renormalised_free removes the pressure's net force too: no body force may be balanced by it
+    listed = ("radiation_pressure", "prescribed_traction") + (
+        ("gravity",) if bp == "renormalised_free" else ()
+    )
+    external = [e for e in listed if e in s.effects]
     if external:
         raise SceneError(
             "numerics.mps.boundary_pressure",
-            f"normal_area_torque_free is for a free drop, but effects lists {', '.join(external)} (a "
-            "pressure that may torque the drop); use normal_area",
+            f"{bp} is for a free drop, but effects lists {', '.join(external)} (a "
+            "force or pressure the drop's own pressure must balance or that may torque it); use normal_area",
         )
 
 

@@ -500,3 +500,39 @@ def ppe_matrix_divergence(x, u, ptr, idx, pw, surface, coef, div_coef):
         data[indptr[r]] = coef * diag
         div[i] = div_coef * s
     return row_of, indptr, indices, data, div
+
+
+@njit(cache=True, parallel=True)
+def pressure_gradient_renormalised_rows(x, p, rows, ptr, idx, pw):
+    """The renormalised difference gradient M_i^-1 sum_j (P_j - P_i) w r_ij / r^2 with
+    M_i = sum_j w r_ij r_ij^T / r^2 (the corrective matrix of Khayyer & Gotoh 2011, J. Comput.
+    Phys. 230, 3093; Randles & Libersky 1996 in SPH) at the particles ``rows`` (N_r, 3): exact
+    for a linear pressure on any neighbourhood, the one-sided one of a surface particle
+    included (its missing neighbours are in effect filled with the linear extrapolation of the
+    pressure).  Neither antisymmetric nor central: it conserves momentum and angular momentum
+    only up to its discretisation error (``terms.renormalised_free_boundary`` removes the net
+    force and torque).  ``pw``: the pairs' weights (``pair_weights``)."""
+    nr = rows.shape[0]
+    out = np.zeros((nr, 3))
+    for q in prange(nr):
+        i = rows[q]
+        m = np.zeros((3, 3))
+        s = np.zeros(3)
+        r = np.empty(3)
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
+            r[0] = x[j, 0] - x[i, 0]
+            r[1] = x[j, 1] - x[i, 1]
+            r[2] = x[j, 2] - x[i, 2]
+            r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+            w = pw[k] / r2
+            dp = p[j] - p[i]
+            for a in range(3):
+                s[a] += w * dp * r[a]
+                for c in range(3):
+                    m[a, c] += w * r[a] * r[c]
+        g = np.linalg.solve(m, s)
+        out[q, 0] = g[0]
+        out[q, 1] = g[1]
+        out[q, 2] = g[2]
+    return out

@@ -54,6 +54,10 @@ DIM = 3
 # particle moves < 0.2 l0 per step (advective limit), so the triangles stay a valid
 # triangulation of the same points and only their areas, recomputed every step, change
 TRIANGULATION_REUSE_STEPS = 10
+# the surface offset of the boundary pressure renormalised_free (``_surface_offset_geometry``):
+# the degree of its smoothing fit, and the fewest surface particles it is fitted on
+SURFACE_OFFSET_DEGREE = 4
+SURFACE_FIT_MIN = 40
 # the knobs of MPSParameters that name a variant (each registry's key ends in the field's name)
 VARIANT_REGISTRIES = (
     pressure_gradients,
@@ -271,7 +275,7 @@ class MPSDrop:
             normals0 = outward_normals(dvec[sidx])
         # without surface tension no curvature is computed, and no curvature stage recorded
         with timer.stage("curvature") if p.surface_tension_on else contextlib.nullcontext():
-            kappa, normals, points = self._surface_geometry(sidx, normals0)
+            kappa, normals, points = self._surface_geometry(sidx, normals0, nb)
         return ParticleGeometry(nb, weights, d, dvec, m2, surf, sidx, kappa, normals, points)
 
     def surface_element_areas(self, points, sidx):
@@ -304,18 +308,74 @@ class MPSDrop:
             return measure[2]
         return self.surface_element_areas(points, self.surface_index)[1]
 
-    def _surface_geometry(self, sidx, normals0):
+    def _surface_geometry(self, sidx, normals0, nb: NeighbourList | None = None):
         """(kappa, normals, surface points) of the surface particles.  With surface tension the
         local surface fit gives the curvature (of the scene's curvature_form) and refined
         normals (``curvature``); without it no curvature is computed (only what the scene
         needs runs): the normals are the deficiency-vector normals and the surface points
-        lie l0/2 outside the particles."""
+        lie l0/2 outside the particles.  The boundary pressure renormalised_free puts the
+        surface at each particle's layer half thickness instead (``_surface_offset_geometry``)."""
         p = self.p
         if p.surface_tension_on:
-            return curvature_forms[p.curvature_form](
+            out = curvature_forms[p.curvature_form](
                 self.x[sidx], normals0, p.particle_spacing, p.curvature_radius_ratio
             )
+            if p.boundary_pressure == "renormalised_free" and nb is not None and len(sidx) >= SURFACE_FIT_MIN:
+                out = self._surface_offset_geometry(sidx, out, nb)
+            return out
         return np.zeros(len(sidx)), normals0, self.x[sidx] + 0.5 * p.particle_spacing * normals0
+
+    def _surface_offset_geometry(self, sidx, geometry, nb: NeighbourList):
+        """(kappa, normals, surface points) with the fluid surface at a distance h_i from each
+        surface particle, h_i the half thickness of its layer cell, instead of l0/2.
+
+        A particle stands for a volume l0^3; a surface particle's cell spans the layer from the
+        surface inwards, so its thickness is l0^3 over its cell's area.  On the undeformed
+        lattice that is l0 (h = l0/2, the default), but the outer layer of an affinely deformed
+        lattice (the spheroid start of a spinning drop, the flow of an l = 2 mode) is thicker
+        where it is stretched along the normal: at Sigma = 0.3 h is 0.41 l0 at the poles and
+        0.55 l0 at the equator, and the l0/2 surface is rounder than the particles' body by 5 % of
+        H - 1 (paper/rotating.md section 19).  h_i = c_i (1 + c_i kappa_i), c_i = l0^3 / (2 dA_i)
+        (the cell's mid-area is the surface element dA_i shrunk by the curvature), dA_i the area
+        per surface point from their density, pi R^2 / 3 / sum_j (1 - r_ij^2/R^2)^2 over the
+        surface points within R = r_e; the h_i are then smoothed by a least-squares fit in the
+        monomials of the direction from the centroid to degree SURFACE_OFFSET_DEGREE (the
+        curvature differentiates the surface twice: an unsmoothed h would put the cells' area
+        noise into kappa) and clipped to [0.3, 0.7] l0.  The curvature is that of the surface
+        through the moved points (the particles moved by h_i - l0/2 along their normals)."""
+        p = self.p
+        l0 = p.particle_spacing
+        kappa, normals, points = geometry
+        ptr, idx = nb.ptr, nb.idx
+        rows = np.repeat(np.arange(self.n), np.diff(ptr))
+        pos = np.full(self.n, -1, np.int64)
+        pos[sidx] = np.arange(len(sidx))
+        keep = (pos[rows] >= 0) & (pos[idx] >= 0)
+        a, b = pos[rows[keep]], pos[idx[keep]]
+        R = p.influence_radius
+        r2 = ((points[a] - points[b]) ** 2).sum(axis=1)
+        density = 1.0 + np.bincount(a, np.where(r2 < R * R, (1.0 - r2 / (R * R)) ** 2, 0.0), len(sidx))
+        c = l0**3 / (2.0 * (np.pi * R * R / 3.0) / density)
+        h = c * (1.0 + c * kappa)
+        u = points - points.mean(axis=0)
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        deg = SURFACE_OFFSET_DEGREE
+        basis = np.stack(
+            [
+                u[:, 0] ** i * u[:, 1] ** j * u[:, 2] ** k
+                for i in range(deg + 1)
+                for j in range(deg + 1 - i)
+                for k in range(deg + 1 - i - j)
+            ],
+            axis=1,
+        )
+        with serial_blas():  # normal equations with a small ridge: the monomials on the sphere are dependent
+            gram = basis.T @ basis
+            gram[np.diag_indices_from(gram)] += 1e-9 * np.trace(gram) / len(gram)
+            h = basis @ np.linalg.solve(gram, basis.T @ h)
+        h = np.clip(h, 0.3 * l0, 0.7 * l0)
+        moved = self.x[sidx] + (h - 0.5 * l0)[:, None] * normals
+        return curvature_forms[p.curvature_form](moved, normals, l0, p.curvature_radius_ratio)
 
     def step(
         self, dt: float, tractions: TractionFn | tuple[np.ndarray, np.ndarray] | None = None
@@ -413,6 +473,15 @@ class MPSDrop:
                 self.x, ustar, sidx.astype(np.int64), geo.normals, nb.ptr, nb.idx, p.influence_radius
             )
             psurf[sidx] += 2.0 * p.density * p.kinematic_viscosity * enn
+        if p.boundary_pressure == "renormalised_free" and len(sidx):
+            # p = sigma kappa holds at the surface points; the Dirichlet rows are the particle
+            # centres, h_i inside: p_i = psurf_i - (s_i - x_i) . grad P_i, with the renormalised
+            # gradient of the last step's pressure at these positions (zero at the start; it reads
+            # only the pressure, which a snapshot carries: a resume should match, not yet tested)
+            g = ops.pressure_gradient_renormalised_rows(
+                self.x, self.pressure, sidx.astype(np.int64), nb.ptr, nb.idx, geo.pair_weights
+            )
+            psurf[sidx] -= np.einsum("ij,ij->i", geo.surface_points - self.x[sidx], g)
         return surface_tension_schemes[p.surface_tension_scheme](self, geo, ustar, psurf, dt)
 
     def _correct(self, dt, geo: ParticleGeometry, ustar, pres, areas) -> None:

@@ -161,6 +161,40 @@ def deficiency_boundary(
     )
 
 
+@boundary_pressures.register("renormalised_free")
+def renormalised_free_boundary(
+    drop: MPSDrop, geo: ParticleGeometry, pressure: np.ndarray, areas: np.ndarray | None
+) -> np.ndarray:
+    """For a FREE drop (the scene refuses it with gravity, a radiation or a prescribed
+    pressure): the renormalised gradient (``operators.pressure_gradient_renormalised_rows``) at
+    every particle instead of the pair form, with its net force and its net torque about the
+    centroid removed.  Exact for a linear pressure up to the surface, so the hydrostatics of a
+    body force (the centrifugal one of a spinning drop) is consistent where the pair form's
+    is not: a surface particle's one-sided pair sum sees half of the normal gradient and the
+    boundary term's area factor beta carries the surface pressure's variation into the surface
+    layer (paper/rotating.md sections 13, 17-19).  The step pairs it with the Dirichlet pressure
+    moved from the surface point to the particle centre and the surface at each surface
+    particle's layer half thickness (``step.MPSDrop``: ``_surface_offset_geometry``,
+    ``_pressure``).  The net force and torque are discretisation errors of a gradient that is
+    neither antisymmetric nor central (a free drop's pressure exerts none); they are removed by
+    a uniform shift and the rigid-rotation field alpha x (r - r_s) on the surface particles
+    (as ``torque_free_boundary``), so momentum and angular momentum stay those of the start."""
+    rows = np.arange(drop.n, dtype=np.int64)
+    nb = geo.neighbours
+    grad = ops.pressure_gradient_renormalised_rows(drop.x, pressure, rows, nb.ptr, nb.idx, geo.pair_weights)
+    sidx = geo.surface_index
+    if len(sidx) < 4:
+        return grad
+    grad[sidx] -= grad.sum(axis=0) / len(sidx)
+    r = drop.x - drop.x.mean(axis=0)
+    torque = np.cross(r, grad).sum(axis=0)
+    rs = r[sidx] - r[sidx].mean(axis=0)
+    inertia = np.einsum("ij,ij->", rs, rs) * np.eye(3) - rs.T @ rs
+    alpha = -np.linalg.solve(inertia, torque)
+    grad[sidx] += np.cross(alpha, rs)
+    return grad
+
+
 def _normal_boundary_gradient(drop: MPSDrop, geo: ParticleGeometry, pressure, beta, p_ref) -> np.ndarray:
     """``operators.pressure_gradient_normal_boundary`` with the fitted normals of the surface particles."""
     nb = geo.neighbours

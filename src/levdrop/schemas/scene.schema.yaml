@@ -171,7 +171,12 @@ properties:
           # or along the deficiency vector (the plain difference form: 0.9 of the force)
           # normal_area_torque_free: normal_area with the boundary term's net torque removed, for a
           # free drop (no radiation or prescribed pressure): a lobed spinning drop then keeps its L
-          boundary_pressure: {enum: [normal_area, normal_area_torque_free, normal, deficiency], default: normal_area}
+          # renormalised_free: for a free drop (no gravity, radiation or prescribed pressure): the
+          # renormalised gradient (exact for a linear pressure, surface included) at every particle,
+          # its net force and torque removed, with the Dirichlet pressure moved to the particle
+          # centres and the surface at each surface particle's layer half thickness (fluid/terms.py,
+          # fluid/step.py; paper/rotating.md section 19): a spinning drop's equilibrium within 0.14 % of H - 1 at a/12
+          boundary_pressure: {enum: [normal_area, normal_area_torque_free, normal, deficiency, renormalised_free], default: normal_area}
           # relative residual of the conjugate-gradient pressure solve
           solver_rtol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3, default: 1.0e-8}
           # preconditioner of that solve: Jacobi plus a coarse correction on 4 l0 aggregates

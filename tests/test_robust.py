@@ -335,6 +335,22 @@ def test_a_semi_implicit_run_killed_at_a_snapshot_resumes_exactly(tmp_path):
     same_run(ref, out)
 
 
+def test_a_renormalised_free_run_killed_at_a_snapshot_resumes_exactly(tmp_path):
+    """The boundary pressure renormalised_free moves the Dirichlet pressure with the gradient of
+    the last step's pressure (``step.MPSDrop._pressure``), which a snapshot carries: SIGKILL
+    after the second snapshot, --resume: byte for byte the uninterrupted run."""
+    free = ("--set=numerics.mps.boundary_pressure=renormalised_free",)
+    ref = tmp_path / "reference"
+    res = main_in_process(small_run(ref, *free))
+    assert res.returncode == 0, res.stderr
+    out = tmp_path / "killed"
+    killed = run_cli(small_run(out, *free), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    res = main_in_process(small_run(out, "--resume", *free))
+    assert res.returncode == 0, res.stderr
+    same_run(ref, out)
+
+
 def test_disk_full_leaves_nothing_half_written_and_resumes_exactly(reference, tmp_path):
     """ENOSPC injected inside the journal append and inside a snapshot's write: exit 4, one line
     naming the file and what to do, no temporary left, the journal cut back to whole rows; the

@@ -477,7 +477,8 @@ class MPSDrop:
             # p = sigma kappa holds at the surface points; the Dirichlet rows are the particle
             # centres, h_i inside: p_i = psurf_i - (s_i - x_i) . grad P_i, with the renormalised
             # gradient of the last step's pressure at these positions (zero at the start; it reads
-            # only the pressure, which a snapshot carries: a resume should match, not yet tested)
+            # only the pressure, which a snapshot carries: a resumed run is the same byte for byte,
+            # tests/test_robust.py)
             g = ops.pressure_gradient_renormalised_rows(
                 self.x, self.pressure, sidx.astype(np.int64), nb.ptr, nb.idx, geo.pair_weights
             )

@@ -26,6 +26,13 @@ A = 1.0e-3
 STAGES = ["neighbours", "surface", "curvature", "explicit", "ppe", "correction"]
 
 
+def glycerol(l0: float, **knobs) -> MPSParameters:
+    """The article's glycerol at spacing l0 with the given MPS knobs."""
+    return MPSParameters(
+        density=1260.0, surface_tension=0.0634, kinematic_viscosity=2e-5, particle_spacing=l0, **knobs
+    )
+
+
 def mps_schema() -> dict:
     return schema()["properties"]["numerics"]["properties"]["mps"]["properties"]
 
@@ -122,14 +129,7 @@ def test_torque_free_boundary_removes_the_surface_pressures_torque_and_nothing_e
     pressure = 100.0 + 4.0e4 * r[:, 0] * r[:, 2] / a + 3.0e7 * r[:, 0] * r[:, 1]
     grads = {}
     for name in ("normal_area", "normal_area_torque_free"):
-        params = MPSParameters(
-            density=1260.0,
-            surface_tension=0.0634,
-            kinematic_viscosity=2e-5,
-            particle_spacing=l0,
-            boundary_pressure=name,
-        )
-        drop = MPSDrop(params, x, u)
+        drop = MPSDrop(glycerol(l0, boundary_pressure=name), x, u)
         geo = drop.geometry()
         grads[name] = pressure_gradients["conservative"](drop, geo, pressure, None)
     plain, free = grads["normal_area"], grads["normal_area_torque_free"]
@@ -164,14 +164,7 @@ def test_renormalised_free_gradient_is_exact_for_a_linear_pressure_and_exerts_no
 
     a, l0 = 1.0e-3, 1.0e-3 / 6
     x, u = initial_particles((0, 0, 0), a, l0, lattice="ring_shells", deformation_l2=-0.2)
-    params = MPSParameters(
-        density=1260.0,
-        surface_tension=0.0634,
-        kinematic_viscosity=2e-5,
-        particle_spacing=l0,
-        boundary_pressure="renormalised_free",
-    )
-    drop = MPSDrop(params, x, u)
+    drop = MPSDrop(glycerol(l0, boundary_pressure="renormalised_free"), x, u)
     geo = drop.geometry()
     nb = geo.neighbours
     G = np.array([3.0e4, -1.0e4, 2.0e4])  # Pa/m
@@ -179,20 +172,7 @@ def test_renormalised_free_gradient_is_exact_for_a_linear_pressure_and_exerts_no
     g = ops.pressure_gradient_renormalised_rows(drop.x, 50.0 + x @ G, rows, nb.ptr, nb.idx, geo.pair_weights)
     assert np.abs(g - G).max() < 1e-9 * np.abs(G).max()
     pair = pressure_gradients["conservative"](
-        MPSDrop(
-            MPSParameters(
-                density=1260.0,
-                surface_tension=0.0634,
-                kinematic_viscosity=2e-5,
-                particle_spacing=l0,
-                boundary_pressure="normal",
-            ),
-            x,
-            u,
-        ),
-        geo,
-        50.0 + x @ G,
-        None,
+        MPSDrop(glycerol(l0, boundary_pressure="normal"), x, u), geo, 50.0 + x @ G, None
     )
     sidx = geo.surface_index
     assert np.abs(pair[sidx] - G).max() > 0.3 * np.abs(G).max()  # the pair form's one-sided surface rows
@@ -216,14 +196,7 @@ def test_renormalised_free_surface_sits_at_the_layers_half_thickness():
         x, u = initial_particles((0, 0, 0), a, l0, lattice="ring_shells", deformation_l2=eps)
         offsets = {}
         for name in ("normal_area", "renormalised_free"):
-            params = MPSParameters(
-                density=1260.0,
-                surface_tension=0.0634,
-                kinematic_viscosity=2e-5,
-                particle_spacing=l0,
-                boundary_pressure=name,
-            )
-            drop = MPSDrop(params, x, u)
+            drop = MPSDrop(glycerol(l0, boundary_pressure=name), x, u)
             geo = drop.geometry()
             s = geo.surface_index
             offsets[name] = (

@@ -318,35 +318,29 @@ def test_kill_between_snapshot_and_series_resumes_exactly(reference, tmp_path):
         same_run(reference, out)
 
 
-def test_a_semi_implicit_run_killed_at_a_snapshot_resumes_exactly(tmp_path):
-    """The semi-implicit surface tension starts each step's fixed point from the last step's
-    implicit increment (``capillary``): a snapshot must carry it, or the resumed run would
-    differ within the fixed point's tolerance.  SIGKILL after the second snapshot, --resume:
-    byte for byte the uninterrupted run."""
-    semi = ("--set=numerics.mps.surface_tension_scheme=semi_implicit",)
+@pytest.mark.parametrize(
+    "setting",
+    [
+        # the semi-implicit surface tension starts each step's fixed point from the last step's
+        # implicit increment (``capillary``): a snapshot must carry it, or the resumed run would
+        # differ within the fixed point's tolerance
+        "numerics.mps.surface_tension_scheme=semi_implicit",
+        # renormalised_free moves the Dirichlet pressure with the gradient of the last step's
+        # pressure (``step.MPSDrop._pressure``), which a snapshot carries
+        "numerics.mps.boundary_pressure=renormalised_free",
+    ],
+)
+def test_a_run_with_state_carried_between_steps_killed_at_a_snapshot_resumes_exactly(tmp_path, setting):
+    """Numerics whose step reads more of the last step than x, u and P: SIGKILL after the second
+    snapshot, --resume: byte for byte the uninterrupted run."""
+    extra = (f"--set={setting}",)
     ref = tmp_path / "reference"
-    res = main_in_process(small_run(ref, *semi))
+    res = main_in_process(small_run(ref, *extra))
     assert res.returncode == 0, res.stderr
     out = tmp_path / "killed"
-    killed = run_cli(small_run(out, *semi), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
+    killed = run_cli(small_run(out, *extra), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
     assert killed.returncode == -signal.SIGKILL, killed.stderr
-    res = main_in_process(small_run(out, "--resume", *semi))
-    assert res.returncode == 0, res.stderr
-    same_run(ref, out)
-
-
-def test_a_renormalised_free_run_killed_at_a_snapshot_resumes_exactly(tmp_path):
-    """The boundary pressure renormalised_free moves the Dirichlet pressure with the gradient of
-    the last step's pressure (``step.MPSDrop._pressure``), which a snapshot carries: SIGKILL
-    after the second snapshot, --resume: byte for byte the uninterrupted run."""
-    free = ("--set=numerics.mps.boundary_pressure=renormalised_free",)
-    ref = tmp_path / "reference"
-    res = main_in_process(small_run(ref, *free))
-    assert res.returncode == 0, res.stderr
-    out = tmp_path / "killed"
-    killed = run_cli(small_run(out, *free), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
-    assert killed.returncode == -signal.SIGKILL, killed.stderr
-    res = main_in_process(small_run(out, "--resume", *free))
+    res = main_in_process(small_run(out, "--resume", *extra))
     assert res.returncode == 0, res.stderr
     same_run(ref, out)
 

@@ -412,14 +412,20 @@ sweep_*:
 # ---------------------------------------------------------------- the spinning drop (issue 14)
 # results/rotating/ (pipeline.rotating), only with `--config rotating=true`: optional families
 rotating_H_error_*:
-  status: unexplained
+  min: -0.03
+  max: 0.03
   optional: true
-  reason: "the settled MPS drop's H - 1 against the theory's second-moment H - 1 at the Sigma the run settled at (paper/rotating.md section 13); issue 14 asks for 3 % at Sigma <= 0.3 at a/12, met at Sigma = 0.1 only (measured +0.01 %; -10 % at 0.2, -20 % at 0.3, first order in the spacing). Known: the settled drop is at rest in its frame and its interior pressure is the continuum's, but the surface particles at the poles carry a 29 Pa jump above the interior that no force of the continuum carries (the surface layer's discrete hydrostatics); the curvature operator and the time step account for a fifth. Not known: a boundary treatment that removes it"
-  summary: "spinning drop: rounder than theory at Sigma >= 0.2"
+  reason: "the settled MPS drop's H - 1 against the theory's second-moment H - 1 at the Sigma the run settled at (paper/rotating.md sections 13, 19); issue 14 asks for 3 % at Sigma <= 0.3 at a/12. With the scene's boundary pressure renormalised_free (the renormalised gradient, exact for a linear pressure up to the surface; the Dirichlet pressure at the particle centres; the surface at the outer layer's half thickness) measured at a/12 +0.14, +0.03, +0.02 % at Sigma0 0.1, 0.2, 0.3, at a/6 and a/8 within 2.1 %, at a/16 +0.17 % (0.3); the pair form it replaced was 10 and 20 % too round at 0.2 and 0.3. 3 % for every spacing of the study: the coarsest (a/6, -2.1 % at 0.1) is within it"
+  summary: "spinning drop: the equilibrium shapes within 3 % of H - 1"
+  ci:
+    min: null
+    max: null
+    status: measured
+    reason: "the reduced profile's points are a/4 and a/6 over 10 ms, shorter than the l = 2 transient's settling (six decay times are 25 ms): a smoke test of the study, not its accuracy"
 rotating_L_drift_*:
   max: 0.005
   optional: true
-  reason: "largest relative change of the angular momentum L_z over the run; issue 14's 0.5 %. The study's scene uses the torque-free boundary pressure (numerics.mps.boundary_pressure: normal_area_torque_free), with which every pair force is central and the boundary term's net torque is removed: L is conserved to round-off (measured 0 to the series' ten digits)"
+  reason: "largest relative change of the angular momentum L_z over the run; issue 14's 0.5 %. The study's scene uses the boundary pressure renormalised_free (numerics.mps.boundary_pressure), whose gradient's net force and torque are removed on the surface particles: L is conserved to round-off (measured 0.000 % in every run)"
 rotating_seconds_*:
   status: measured
   optional: true
@@ -427,7 +433,7 @@ rotating_seconds_*:
 rotating_H_order_*:
   status: measured
   optional: true
-  reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): the figure of how fast the shape converges; ~1 at Sigma >= 0.2 (first order), where a consistent surface layer would give 2"
+  reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): the figure of how fast the shape converges. With renormalised_free the errors are <= 2.1 % at every spacing and change sign between a/6, a/8 and a/12, so no order is fitted (paper/rotating.md section 19)"
 rotating_bifurcation_bond:
   status: measured
   optional: true

@@ -12,7 +12,7 @@ rule initial_stress:
         metrics="results/{case}/initial_stress_metrics.json",
         forces="results/{case}/initial_forces.csv",
     threads: 2
-    priority: 30
+    priority: 50
     resources:
         mem_mb=4000,
     log:
@@ -31,7 +31,7 @@ rule acoustic_checks:
         table=report("results/acoustic_checks.csv", caption="../report/acoustic_checks.rst", category="Acoustics"),
         metrics="results/acoustic_checks.json",
     threads: 2
-    priority: 30
+    priority: 50
     resources:
         mem_mb=4000,
     log:

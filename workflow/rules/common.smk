@@ -40,10 +40,12 @@ ROTATING = str(config.get("rotating", False)).lower() == "true"
 os.environ.setdefault("LEVDROP_CACHE", str(Path("results/cache").resolve()))
 
 # Scheduling on 2 cores (rule `priority:`): the two-thread jobs first (initial_stress,
-# acoustic_checks: they need both cores free, and at the end of a run they waited for it
-# while one core idled), then the longest (stability_suite), the chain coupled_run ->
-# equilibrium -> equilibrium_curve that ends the study, and the 3D k-Wave box; the rest
-# fills in. Measured in the full profile at 11bee8a: 48 s of one idle core at the end.
+# acoustic_checks: they need both cores free), then the longest (stability_suite), the chain
+# coupled_run -> equilibrium -> equilibrium_curve, and the 3D k-Wave box; the rest fills in.
+# Snakemake's ILP scheduler maximises the summed priority of the jobs it starts, so a
+# two-thread job must outrank two one-thread jobs together (50 > 20 + 15): with 30 they still
+# ran last (full profile at ebd9b87). Measured before any priority (11bee8a): 48 s of one idle
+# core at the end; with the chain first (ebd9b87): 27 s.
 
 # what each rule file contributes to the report: metrics JSON, figures, tables, benchmarks
 REPORT_METRICS = []

@@ -139,7 +139,7 @@ def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
     from test_rotating_study import _row
 
     rows = []
-    for bond, ratio, err in ((0.1, 6, 0.04), (0.1, 8, -0.0085), (0.2, 6, -0.17), (0.2, 8, -0.15)):
+    for bond, ratio, err in ((0.1, 6, 0.02), (0.1, 8, -0.0085), (0.2, 6, -0.017), (0.2, 8, -0.015)):
         io.write_json(tmp_path / f"r{bond}_{ratio}.json", _row(bond, ratio, err))
         rows.append(tmp_path / f"r{bond}_{ratio}.json")
     rotating_outputs(rows, tmp_path / "rot.csv", tmp_path / "rot.json", tmp_path / "rot.png")
@@ -153,7 +153,7 @@ def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
     from levdrop.validation.rotating_drop import equilibrium_shape
 
     assert f"{equilibrium_shape(0.2).aspect_ratio_moments:.4f}" in section  # H theory, four digits
-    # log(0.17 / 0.15) / log(8 / 6) = 0.435
+    # log(0.017 / 0.015) / log(8 / 6) = 0.435
     assert "Σ0 = 0.1, a/6 → a/8: –" in section and "Σ0 = 0.2, a/6 → a/8: 0.44" in section
 
 

@@ -180,8 +180,8 @@ def _row(bond, ratio, error):
     }
 
 
-def _synthetic_rows(tmp_path):
-    """Row files of a study whose H - 1 error is exactly -0.09 (6 / ratio)^p: p = 1 at Sigma0 0.1,
+def _synthetic_rows(tmp_path, scale=0.09):
+    """Row files of a study whose H - 1 error is exactly -scale (6 / ratio)^p: p = 1 at Sigma0 0.1,
     p = 2 at 0.2, at a/6, a/8, a/12."""
     from levdrop import io
     from levdrop.pipeline import rotating as pr
@@ -190,7 +190,7 @@ def _synthetic_rows(tmp_path):
     for bond, p in ((0.1, 1.0), (0.2, 2.0)):
         for ratio in (6, 8, 12):
             path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
-            io.write_json(path, _row(bond, ratio, -0.09 * (6 / ratio) ** p))
+            io.write_json(path, _row(bond, ratio, -scale * (6 / ratio) ** p))
             rows.append(path)
     return rows
 
@@ -198,18 +198,18 @@ def _synthetic_rows(tmp_path):
 def test_pipeline_study_outputs_from_its_points(tmp_path):
     """pipeline.rotating gathers the points' rows into the table (with each run's cost), one
     metric of each kind per point that the tolerances judge, the local orders and the figure.
-    Synthetic rows whose error is exactly -0.9 (6 / ratio)^p give the order p back exactly."""
+    Synthetic rows whose error is exactly -0.027 (6 / ratio)^p give the order p back exactly."""
     from levdrop.metrics import gate, load_bands, read_metrics
     from levdrop.pipeline import rotating as pr
 
-    rows = _synthetic_rows(tmp_path)
+    rows = _synthetic_rows(tmp_path, scale=0.027)  # inside the 3 % band of tolerances.yaml
     table, metrics, fig = tmp_path / "t.csv", tmp_path / "m.json", tmp_path / "f.png"
     pr.rotating_outputs(rows[::-1], table, metrics, fig)  # any order of the inputs
     t = pd.read_csv(table)
     assert list(t.bond) == [0.1] * 3 + [0.2] * 3 and list(t.spacing_ratio) == [6, 8, 12] * 2
     assert {"steps", "wall_seconds"} <= set(t.columns)
     ms = {m.name: m for m in read_metrics([metrics])}
-    assert ms["rotating_H_error_s0.2_a12"].value == pytest.approx(-0.09 / 4)
+    assert ms["rotating_H_error_s0.2_a12"].value == pytest.approx(-0.027 / 4)
     assert ms["rotating_H_order_s0.1_a8_a12"].value == pytest.approx(1.0, rel=1e-12)
     assert ms["rotating_H_order_s0.2_a6_a8"].value == pytest.approx(2.0, rel=1e-12)
     assert ms["rotating_bifurcation_bond"].value == pytest.approx(0.31352, abs=1e-5)  # paper/rotating.md
@@ -220,11 +220,12 @@ def test_pipeline_study_outputs_from_its_points(tmp_path):
     judged, failures = gate(list(ms.values()), bands)
     assert not [f for f in failures if f.startswith("rotating")], failures
     status = {r["name"]: r["status"] for r in judged}
-    assert (
-        status["rotating_L_drift_s0.1_a6"] == "pass" and status["rotating_H_error_s0.2_a12"] == "unexplained"
-    )
+    assert status["rotating_L_drift_s0.1_a6"] == "pass" and status["rotating_H_error_s0.2_a12"] == "pass"
+    # the issue's 3 %: a point 4 % off fails the gate, as an L drift of 1 % does
+    rounder = dataclasses.replace(ms["rotating_H_error_s0.2_a12"], value=-0.04)
     drifting = dataclasses.replace(ms["rotating_L_drift_s0.1_a6"], value=0.01)
-    _, failures = gate([drifting], bands)
+    _, failures = gate([rounder, drifting], bands)
+    assert any(f.startswith("rotating_H_error_s0.2_a12") for f in failures)
     assert any(f.startswith("rotating_L_drift_s0.1_a6") for f in failures)
 
 

@@ -13,19 +13,27 @@ from contextlib import contextmanager
 import numpy as np
 
 
-def _openblas_local_threads():
-    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (OpenBLAS >= 0.3.27: a
-    thread count for the calling thread only, returns the previous one), or None."""
+def _openblas_libraries(libs_dir: str):
+    """ctypes handles of the OpenBLAS libraries a wheel bundles in ``libs_dir`` (numpy.libs,
+    scipy.libs): already loaded by that package, so each is the handle it uses."""
     import ctypes
     import glob
     import os
 
-    libdir = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
-    for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
+    for path in sorted(glob.glob(os.path.join(libs_dir, "libscipy_openblas*.so*"))):
         try:
-            lib = ctypes.CDLL(path)  # already loaded by numpy: the same handle
+            yield ctypes.CDLL(path)
         except OSError:
             continue
+
+
+def _openblas_local_threads():
+    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (OpenBLAS >= 0.3.27: a
+    thread count for the calling thread only, returns the previous one), or None."""
+    import ctypes
+    import os
+
+    for lib in _openblas_libraries(os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")):
         fn = getattr(lib, "openblas_set_num_threads_local", None)
         if fn is not None:
             fn.restype = ctypes.c_int
@@ -70,17 +78,12 @@ def lapack_identity() -> str | None:
     ``acoustics.wall_cache`` does not cache).  scipy's LAPACK uses its own OpenBLAS, not
     numpy's (``serial_blas``)."""
     import ctypes
-    import glob
     import os
 
     import scipy.linalg  # loads the library, so the handle below is the same
 
     libdir = os.path.join(os.path.dirname(os.path.dirname(scipy.linalg.__file__)), os.pardir, "scipy.libs")
-    for path in sorted(glob.glob(os.path.join(libdir, "libscipy_openblas*.so*"))):
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
+    for lib in _openblas_libraries(libdir):
         for prefix in ("scipy_openblas", "openblas"):
             names = [f"{prefix}_get_{what}" for what in ("config", "corename", "num_threads")]
             if all(hasattr(lib, n) for n in names):

@@ -460,8 +460,8 @@ class DPSMSolver:
         """M_WW's LU, from the wall cache when one is given and holds it (``wall_cache``)."""
         t0 = time.perf_counter()
         key = None
-        lapack = lapack_identity()
-        if self.cache is not None and lapack is not None:
+        lapack = lapack_identity() if self.cache is not None else None
+        if lapack is not None:
             tu, tv = self.wall_tangents
             key = wall_key(
                 {

@@ -34,6 +34,7 @@ removed (an entry's mtime is refreshed on every load).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -54,6 +55,7 @@ _FORMAT = 1  # bump when the entry's layout changes
 _warned = False
 
 
+@functools.lru_cache(maxsize=1)
 def _code_fingerprint() -> str:
     """SHA-256 of the modules that assemble and factorise the wall matrix, and the library versions."""
     import numba

@@ -51,6 +51,7 @@ def _growth_rate(tmp_path, scheme):
             "drop.initial.deformation_l2": 0.0,
             "numerics.mps.particle_spacing": A / 4,
             "numerics.mps.boundary_pressure": "normal_area",  # the trap may push; no torque fix needed
+            "numerics.mps.lattice": "ring_shells",  # the lattice its bounds were measured on
             "numerics.coupling_interval": INTERVAL,
             "numerics.coupling_scheme": scheme,
             "numerics.end_time": 0.04,

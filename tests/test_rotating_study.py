@@ -55,6 +55,48 @@ def test_judgement_of_a_series_at_the_theorys_equilibrium():
     assert j["L_drift"] == 0.0 and j["finite"]
 
 
+def _start_series(bond, ratio, lattice):
+    """One series row of the study's start (the diagnostics of ``fluid.run``) and its cells."""
+    from levdrop.fluid.diagnostics import drop_diagnostics
+    from levdrop.fluid.lattice import cell_axes, initial_particles
+
+    eps = rs.spheroid_start(bond)["deformation_l2"]
+    l0 = A / ratio
+    x, u = initial_particles((0.0, 0.0, 0.0), A, l0, lattice=lattice, deformation_l2=eps)
+    row = drop_diagnostics(x, u, RHO * l0**3, l0)
+    return pd.DataFrame([row]), len(x), l0, cell_axes(lattice, eps), (1.0 + eps) ** -1.5
+
+
+@pytest.mark.parametrize("ratio", [6, 8, 12])
+@pytest.mark.parametrize("bond", [0.1, 0.3])
+def test_the_body_aspect_ratio_of_the_start_is_the_spheroids(bond, ratio):
+    """The start is the spheroid x^2/b^2 + ... with b/c = s^(-3/2) exactly (the affine map of the
+    round shells).  With its cells stretched as the lattice (``cell_axes``) the body's H is that
+    to the spiral shells' own anisotropy (H - 1 at rest 1.9e-5 / 5.9e-6 / 1.2e-6 at a/6 / a/8 /
+    a/12, measured: <= 0.02 % of H - 1 at Sigma >= 0.1; bound 0.1 % of H - 1, a fifth of the
+    smallest a/6 error the study resolves).  The series' H, which adds the round cube's l0^2/12,
+    misses by the stretch, an h^2 error of the measure: 1.25 / 0.71 / 0.32 % of H - 1 at a/6 /
+    a/8 / a/12 (Sigma 0.1; 1.58 / 0.89 / 0.40 % at 0.3), asserted as at least half of
+    1.25 % (6 / ratio)^2."""
+    ts, n, l0, cells, exact = _start_series(bond, ratio, "spherical_shells")
+    h = rs.body_aspect_ratio(ts, n, l0, RHO, cells)[0]
+    assert abs((h - 1) / (exact - 1) - 1) < 1e-3
+    series = ts["H"].iloc[0]
+    assert (series - 1) / (exact - 1) - 1 < -0.5 * 0.0125 * (6 / ratio) ** 2
+
+
+def test_the_ring_shells_carry_an_anisotropy_the_study_does_not_measure_through():
+    """Why the study's scene has the spiral shells: the ring shells' second moments at rest are
+    anisotropic by the ring count round(pi r / l0) of each shell, H - 1 = -3.2e-3, -1.6e-3,
+    +8e-5, +3.3e-4, -5e-5 at a/6, a/8, a/12, a/16, a/20 (measured), a sign-changing error of
+    the measure that no spacing's order can be read through; the spiral shells' is below 2e-5."""
+    for ratio, bound in ((6, 2e-3), (8, 1e-3)):
+        ts, n, l0, cells, _ = _start_series(0.0, ratio, "ring_shells")
+        assert abs(rs.body_aspect_ratio(ts, n, l0, RHO, cells)[0] - 1) > bound
+        ts, n, l0, cells, _ = _start_series(0.0, ratio, "spherical_shells")
+        assert abs(rs.body_aspect_ratio(ts, n, l0, RHO, cells)[0] - 1) < 2e-5
+
+
 def test_a_short_run_of_the_study_scene(tmp_path):
     # a/4 (~250 particles), 1 ms: the run is finite, L is conserved to round-off (the scene's
     # torque-free boundary pressure, the central pair forces and the symplectic update; with the
@@ -108,7 +150,8 @@ def test_the_models_lab_rates_at_rest_and_spinning():
 @pytest.fixture(scope="module")
 def lobe_runs(tmp_path_factory):
     """a/6, 20 cSt, seeded with deformation_m2 = 0.03, 20 ms: at rest and at Sigma = 0.05.  On the
-    boundary pressure these bounds were set with, normal_area_torque_free: with the scene's
+    boundary pressure and lattice these bounds were set with, normal_area_torque_free and
+    ring_shells: with the scene's
     renormalised_free the a/6 retrograde wave is off by -3.05 % (prograde -0.76 %, splitting
     -1.63 %, at rest -1.67 %), at a/12 and 30 ms by -1.52 % (+0.11, -0.51, -0.62 %;
     paper/rotating.md section 19)."""
@@ -117,6 +160,7 @@ def lobe_runs(tmp_path_factory):
         "drop.initial.deformation_m2": 0.03,
         "drop.material.kinematic_viscosity": 2e-5,
         "numerics.mps.boundary_pressure": "normal_area_torque_free",
+        "numerics.mps.lattice": "ring_shells",
     }
     return {b: rs.run_point(b, 6, root / f"b{b}", end_time=0.02, overrides=keys) for b in (0.0, 0.05)}
 
@@ -267,3 +311,67 @@ def test_convergence_orders_skip_a_sign_change():
     assert math.isnan(o.order.iloc[0]) and o.order.iloc[1] == pytest.approx(
         math.log(0.0085 / 0.004) / math.log(1.5)
     )
+
+
+def _lobe_run(root, bond, ratio, rate):
+    """A seeded point's row and its run directory with a series whose two-lobed amplitude grows
+    at ``rate`` while it turns at 710 rad/s: w = 0.03 exp((rate + 710 i) t)."""
+    from levdrop import io
+    from levdrop.pipeline import rotating as pr
+
+    tag = pr.point_tag(bond, ratio)
+    t = np.linspace(0.0, 0.04, 201)
+    w = 0.03 * np.exp((rate + 710j) * t)
+    run = root / "runs" / tag
+    run.mkdir(parents=True)
+    # lobe_amplitude: w = (Iyy - Ixx - 2 i Ixy) / Izz
+    ts = pd.DataFrame(
+        {"t": t, "Ixx": np.zeros_like(t), "Iyy": w.real, "Ixy": -0.5 * w.imag, "Izz": np.ones_like(t)}
+    )
+    ts.to_csv(run / "timeseries.csv", index=False)
+    row = {**_row(bond, ratio, 0.0), "envelope_rate": rs.lobe_envelope_rate(t, w)}
+    path = root / "rows" / f"{tag}.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    io.write_json(path, row)
+    return path, run
+
+
+def test_the_bifurcations_bracket_from_seeded_points(tmp_path):
+    """pipeline.rotating's lobe stage: the envelope rates' signs give the bracket (the largest
+    settled Sigma whose lobes decay, the smallest whose lobes grow) and its margins about the
+    theory's 0.3135, which the gate judges (both > 0, width <= 0.05, issue 14); the Ritz model's
+    rate at each settled Sigma is the metric's theory (negative below the bifurcation, positive
+    above); the figure is drawn.  A drop whose lobes already grow at 0.30 fails the gate."""
+    from levdrop.metrics import gate, load_bands, read_metrics
+    from levdrop.pipeline import rotating as pr
+
+    def study(root, rates):
+        made = [_lobe_run(root, b, 12, r) for b, r in rates.items()]
+        out = {k: root / k for k in ("t.csv", "m.json", "f.png", "lobes.csv", "lobes.png")}
+        pr.rotating_outputs(
+            _synthetic_rows(root, scale=0.027),
+            out["t.csv"],
+            out["m.json"],
+            out["f.png"],
+            lobe_rows=[m[0] for m in made],
+            lobe_runs=[m[1] for m in made],
+            lobes_csv=out["lobes.csv"],
+            lobes_png=out["lobes.png"],
+        )
+        return {m.name: m for m in read_metrics([out["m.json"]])}, out
+
+    ms, out = study(tmp_path / "ok", {0.28: -21.0, 0.30: -8.0, 0.33: 12.0, 0.35: 26.0})
+    assert ms["rotating_lobes_below_a12"].value == pytest.approx(ms["rotating_bifurcation_bond"].value - 0.30)
+    assert ms["rotating_lobes_above_a12"].value == pytest.approx(0.33 - ms["rotating_bifurcation_bond"].value)
+    assert ms["rotating_lobes_width_a12"].value == pytest.approx(0.03)
+    assert ms["rotating_lobes_rate_s0.33_a12"].value == pytest.approx(12.0, rel=1e-9)
+    assert ms["rotating_lobes_rate_s0.28_a12"].theory < 0 < ms["rotating_lobes_rate_s0.35_a12"].theory
+    assert out["lobes.png"].stat().st_size > 10_000
+    assert list(pd.read_csv(out["lobes.csv"]).bond_settled) == [0.28, 0.30, 0.33, 0.35]
+    bands = load_bands("data/reference/tolerances.yaml")
+    judged, failures = gate(list(ms.values()), bands)
+    assert not [f for f in failures if f.startswith("rotating_lobes")], failures
+    assert {r["name"]: r["status"] for r in judged}["rotating_lobes_width_a12"] == "pass"
+    early, _ = study(tmp_path / "early", {0.28: -21.0, 0.30: 3.0, 0.33: 12.0})
+    _, failures = gate(list(early.values()), bands)
+    assert any(f.startswith("rotating_lobes_above_a12") for f in failures), failures

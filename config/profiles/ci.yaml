@@ -70,3 +70,8 @@ rotating:
   bonds: [0.1, 0.3]
   ratios: [4, 6]
   end_time: 0.01
+  lobes:  # two seeded points either side of the bifurcation at a/4, 15 ms
+    bonds: [0.28, 0.35]
+    ratios: [4]
+    seed: 0.03
+    end_time: 0.015

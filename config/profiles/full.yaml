@@ -101,3 +101,12 @@ rotating:
   bonds: [0.1, 0.2, 0.3]
   ratios: [6, 8, 12, 16]
   end_time: 0.025
+  # the two-lobed bifurcation (paper/rotating.md sections 17, 19): points seeded with the m = 2
+  # shape (e = 0.03), 40 ms; the sign of the envelope's growth rate from 10 ms on says stable or
+  # not, the pairs either side of the theory's 0.3135 bracket the MPS onset (~30 s per a/8 and
+  # ~130 s per a/12 point on one core)
+  lobes:
+    bonds: [0.28, 0.30, 0.33, 0.35]
+    ratios: [8, 12]
+    seed: 0.03
+    end_time: 0.04

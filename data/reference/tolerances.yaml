@@ -434,6 +434,37 @@ rotating_H_order_*:
   status: measured
   optional: true
   reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): the figure of how fast the shape converges. With renormalised_free the errors are <= 2.1 % at every spacing and change sign between a/6, a/8 and a/12, so no order is fitted (paper/rotating.md section 19)"
+rotating_lobes_rate_*:
+  status: measured
+  optional: true
+  reason: "the growth rate of the two-lobed amplitude's envelope (least-squares slope of ln |w| from 10 ms on, when the fast wave has decayed) of a run seeded with the m = 2 shape, with the linear Ritz model's rate at the run's settled Sigma as its theory (paper/rotating.md sections 8, 17, 19): its sign is what the bracket judges; the model is a one-mode Ritz estimate, so the rate itself is reported, not banded"
+rotating_lobes_below_*:
+  min: 0.0
+  optional: true
+  reason: "the theory's bifurcation Sigma (0.3135) minus the largest settled Sigma at which the seeded lobes decay: positive when the MPS drop is stable below the bifurcation, as theory says (issue 14: the bifurcation bracketed by two Sigma that straddle it)"
+  summary: "spinning drop: stable to the lobes below the bifurcation"
+  ci:
+    min: null
+    status: measured
+    reason: "the reduced profile's seeded points are a/4 over 15 ms: a smoke test of the bracket's stage, not its result"
+rotating_lobes_above_*:
+  min: 0.0
+  optional: true
+  reason: "the smallest settled Sigma at which the seeded lobes grow minus the theory's bifurcation Sigma: positive when the MPS drop turns unstable only past the bifurcation"
+  summary: "spinning drop: unstable to the lobes above the bifurcation"
+  ci:
+    min: null
+    status: measured
+    reason: "as rotating_lobes_below_*: a/4, 15 ms"
+rotating_lobes_width_*:
+  max: 0.05
+  optional: true
+  reason: "the bracket's width, the unstable Sigma minus the stable one (issue 14: two Sigma values 0.05 apart); with the margins above positive it straddles the theory"
+  summary: "spinning drop: the lobes' onset bracketed within 0.05"
+  ci:
+    max: null
+    status: measured
+    reason: "as rotating_lobes_below_*: a/4, 15 ms"
 rotating_bifurcation_bond:
   status: measured
   optional: true

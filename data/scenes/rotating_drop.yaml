@@ -36,5 +36,11 @@ numerics:
     # paper/rotating.md section 19): the equilibrium shapes within 0.1 % of H - 1 at a/12 where
     # normal_area_torque_free (the pair form, torque removed) was 10-20 % too round at Sigma >= 0.2
     boundary_pressure: renormalised_free
+    # the golden-spiral shells: their second moments at rest are isotropic to 2e-5 in H, where the
+    # ring shells' (the default) are off by -3.2e-3, -1.6e-3, +8e-5, +3.3e-4 at a/6, a/8, a/12,
+    # a/16 with the ring count of each shell, a sign-changing error of the measured H that hid
+    # the shapes' convergence (paper/rotating.md section 20).  Their handedness spins a drop
+    # under an axisymmetric load only through a net torque, which renormalised_free removes
+    lattice: spherical_shells
   end_time: 0.025
   snapshot_interval: 5.0e-3

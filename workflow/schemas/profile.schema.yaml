@@ -134,5 +134,14 @@ properties:
         minItems: 1
         uniqueItems: true
       end_time: {type: number, exclusiveMinimum: 0}
-    required: [bonds, ratios, end_time]
+      lobes:  # the two-lobed bifurcation: runs seeded with the m = 2 shape, the sign of its growth
+        type: object
+        additionalProperties: false
+        properties:
+          bonds: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 0.55}, minItems: 2, uniqueItems: true}
+          ratios: {type: array, items: {type: number, minimum: 4}, minItems: 1, uniqueItems: true}
+          seed: {type: number, exclusiveMinimum: 0, maximum: 0.2}  # drop.initial.deformation_m2
+          end_time: {type: number, minimum: 0.015}  # the envelope is fitted from 10 ms on
+        required: [bonds, ratios, seed, end_time]
+    required: [bonds, ratios, end_time, lobes]
 required: [coupled_runs, radius_sweep, crosscheck, accuracy, equilibrium, stability, rotating]

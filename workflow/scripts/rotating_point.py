@@ -1,4 +1,5 @@
-"""One point of the spinning-drop study: levdrop.pipeline.rotating.rotating_point."""
+"""One point of the spinning-drop study (with the profile's two-lobed seed for the bifurcation's
+bracket): levdrop.pipeline.rotating.rotating_point."""
 
 from levdrop.pipeline import run_logged, use_threads
 from levdrop.pipeline.rotating import rotating_point
@@ -13,4 +14,5 @@ run_logged(
     float(sm.params.end_time),
     sm.output.run,
     sm.output.row,
+    seed=float(getattr(sm.params, "seed", 0.0)),
 )

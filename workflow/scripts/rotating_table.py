@@ -1,4 +1,4 @@
-"""The spinning-drop study's table, metrics and figure: levdrop.pipeline.rotating.rotating_outputs."""
+"""The spinning-drop study's tables, metrics and figures: levdrop.pipeline.rotating.rotating_outputs."""
 
 from levdrop.pipeline import run_logged
 from levdrop.pipeline.rotating import rotating_outputs
@@ -12,4 +12,8 @@ run_logged(
     sm.output.metrics,
     sm.output.fig,
     sm.output.accuracy,
+    lobe_rows=list(sm.input.lobe_rows),
+    lobe_runs=list(sm.input.lobe_runs),
+    lobes_csv=sm.output.lobes,
+    lobes_png=sm.output.lobes_fig,
 )

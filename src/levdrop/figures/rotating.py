@@ -192,3 +192,68 @@ def spin_up_figure(table, summary: dict):
     ax.legend(loc="lower right", fontsize=8)
     panel_label(ax, "(b)")
     return fig
+
+
+def lobe_growth_figure(series: dict, table, model_curve, bifurcation: float):
+    """The two-lobed bifurcation of the MPS drop (``pipeline.rotating.lobe_table``).
+
+    ``series``: run tag (s0.33_a12) -> (t, |w|), the two-lobed amplitude of each seeded run;
+    ``table``: its rows (bond, spacing_ratio, bond_settled, envelope_rate, model_rate);
+    ``model_curve``: bond, rate of the linear Ritz model.  (a) |w| against t at the finest
+    spacing, log scale, with the envelope fitted from 10 ms on; (b) the envelope's growth rate
+    against the settled Sigma at every spacing, the model's curve, the exact bifurcation."""
+    from ..validation.rotating_study import LOBE_ENVELOPE_START
+
+    fig, axes = figure(1, 2, figsize=(10.0, 4.0))
+    ax = axes[0]
+    finest = float(table["spacing_ratio"].max())
+    rows = table[table["spacing_ratio"] == finest].sort_values("bond_settled")
+    for k, r in enumerate(rows.itertuples()):
+        tag = f"s{r.bond:g}_a{r.spacing_ratio:g}"
+        if tag not in series:
+            continue
+        t, w = series[tag]
+        colour = f"C{k}"
+        ax.semilogy(
+            t * 1e3, w, color=colour, lw=0.9, label=f"Σ = {r.bond_settled:.3f}: {r.envelope_rate:+.1f} 1/s"
+        )
+        # the fitted envelope: slope envelope_rate through the window's mean of ln |w|
+        keep = t >= LOBE_ENVELOPE_START
+        tk = t[keep]
+        c = np.mean(np.log(w[keep])) - r.envelope_rate * np.mean(tk)
+        ax.semilogy(tk * 1e3, np.exp(c + r.envelope_rate * tk), "--", color=colour, lw=1.2)
+    ax.axvline(LOBE_ENVELOPE_START * 1e3, color="0.6", lw=0.8, ls=":")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("two-lobed amplitude |w|")
+    ax.set_title(f"a/{finest:g}: seeded lobes (dashed: envelope fitted from 10 ms)", fontsize=9)
+    ax.legend(loc="lower left", fontsize=8)
+    panel_label(ax, "(a)")
+    ax = axes[1]
+    ax.plot(model_curve["bond"], model_curve["rate"], "-", color="0.3", lw=1.2, label="linear Ritz model")
+    markers = "os^Dv"
+    for k, (ratio, g) in enumerate(table.groupby("spacing_ratio")):
+        ax.plot(
+            g["bond_settled"],
+            g["envelope_rate"],
+            markers[k % len(markers)],
+            ms=6,
+            mfc="none",
+            color=f"C{k}",
+            label=f"MPS a/{ratio:g}",
+        )
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.axvline(bifurcation, color="C3", ls="--", lw=1.0)
+    ax.text(
+        bifurcation,
+        0.97,
+        f" bifurcation\n Σ = {bifurcation:.4f}",
+        color="C3",
+        fontsize=8,
+        va="top",
+        transform=ax.get_xaxis_transform(),
+    )
+    ax.set_xlabel("settled Σ")
+    ax.set_ylabel("growth rate of the lobes (1/s)")
+    ax.legend(loc="lower right", fontsize=8)
+    panel_label(ax, "(b)")
+    return fig

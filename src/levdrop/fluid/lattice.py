@@ -63,6 +63,23 @@ def l2_surface_radius(cos_theta: np.ndarray, radius: float, eps: float) -> np.nd
     return radius * l2_radius_scale(eps) * (1.0 + eps * p2)
 
 
+def cell_axes(lattice: str, deformation_l2: float = 0.0, deformation_m2: float = 0.0) -> np.ndarray:
+    """The factors on x, y, z of a particle's cell (a cube of side l0 on the round lattice) after
+    ``initial_particles``' maps: the shell lattices are stretched by the volume-preserving affine
+    map (x, y, z) (1/sqrt(s), 1/sqrt(s), s), s = 1 + eps (module docstring), and the two-lobed
+    seed by (1 + e, 1/(1 + e), 1), so their cells are boxes; the cubic lattice is cut by the
+    shape, its cells stay cubes.  A cell's own second moment is l0^2/12 times the factors
+    squared: the part of the body's second moments the particle centres do not carry
+    (``validation.rotating_study.body_aspect_ratio``)."""
+    f = np.ones(3)
+    if lattice != "cubic" and deformation_l2:
+        s = 1.0 + deformation_l2
+        f *= np.array([1.0 / math.sqrt(s), 1.0 / math.sqrt(s), s])
+    if deformation_m2:
+        f *= np.array([1.0 + deformation_m2, 1.0 / (1.0 + deformation_m2), 1.0])
+    return f
+
+
 @lattices.register("cubic")
 def cubic_lattice(radius: float, spacing: float, eps: float = 0.0) -> np.ndarray:
     """Simple cubic points (about the origin) inside r = a (1 + eps P2(cos theta)): the

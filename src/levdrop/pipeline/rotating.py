@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
-from ..figures.rotating import aspect_ratio_figure
+from ..figures.rotating import aspect_ratio_figure, lobe_growth_figure
 from ..metrics import Metric, write_metrics
 
 # the theory curve of the figure: Sigma from 0 to just past the bifurcation (0.3135)
@@ -31,11 +31,15 @@ def point_tag(bond: float, ratio: float) -> str:
     return f"s{bond:g}_a{ratio:g}"
 
 
-def rotating_point(bond: float, ratio: float, end_time: float | None, run_dir, row_json) -> dict:
-    """One point of the study: the run into ``run_dir``, its judged row into ``row_json``."""
+def rotating_point(
+    bond: float, ratio: float, end_time: float | None, run_dir, row_json, seed: float = 0.0
+) -> dict:
+    """One point of the study: the run into ``run_dir``, its judged row into ``row_json``; with
+    ``seed`` the two-lobed shape (drop.initial.deformation_m2) is seeded and judged too."""
     from ..validation.rotating_study import run_point
 
-    row = run_point(float(bond), float(ratio), run_dir, end_time, progress=True)
+    overrides = {"drop.initial.deformation_m2": float(seed)} if seed else None
+    row = run_point(float(bond), float(ratio), run_dir, end_time, progress=True, overrides=overrides)
     # complex lobe rates (only with a two-lobed seed) as two real numbers
     row = {k: ([v.real, v.imag] if isinstance(v, complex) else v) for k, v in row.items()}
     io.write_json(row_json, row)
@@ -118,15 +122,161 @@ def accuracy_table(table: pd.DataFrame) -> pd.DataFrame:
     return ordered(pd.DataFrame(rows))
 
 
+def lobe_table(row_jsons: Sequence[str | Path], drop) -> pd.DataFrame:
+    """The seeded points: the Sigma each settled at, the growth rate of the two-lobed envelope
+    from 10 ms on (``rotating_study.lobe_envelope_rate``) and the linear Ritz model's at that
+    Sigma (the least damped of its two waves; paper/rotating.md section 8), by spacing and Sigma."""
+    from ..validation.rotating_study import lobe_rates_theory
+
+    m = drop.material
+    out = []
+    for p in row_jsons:
+        r = io.read_json(p)
+        model = lobe_rates_theory(
+            r["bond_settled"], drop.radius, m.density, m.surface_tension, m.kinematic_viscosity
+        )
+        out.append(
+            {
+                "bond": r["bond"],
+                "spacing_ratio": r["spacing_ratio"],
+                "particles": r["particles"],
+                "bond_settled": r["bond_settled"],
+                "envelope_rate": r["envelope_rate"],
+                "model_rate": float(np.max(model.real)),
+                "L_drift": r["L_drift"],
+                "finite": r["finite"],
+                "steps": r["steps"],
+                "wall_seconds": r["wall_seconds"],
+                "cpu_seconds": r.get("cpu_seconds", math.nan),
+            }
+        )
+    if not out:
+        raise ValueError("the bifurcation's bracket has no points (profile rotating.lobes)")
+    return pd.DataFrame(out).sort_values(["spacing_ratio", "bond_settled"]).reset_index(drop=True)
+
+
+def lobe_bracket(table: pd.DataFrame, bifurcation: float) -> pd.DataFrame:
+    """Per spacing, the MPS drop's bracket of its two-lobed onset: ``stable`` the largest settled
+    Sigma whose lobes decay, ``unstable`` the smallest whose lobes grow (NaN when a side has no
+    point), and how they sit about the theory's ``bifurcation``: both margins positive when they
+    straddle it."""
+    out = []
+    for ratio, g in table.groupby("spacing_ratio"):
+        decaying = g.bond_settled[g.envelope_rate < 0]
+        growing = g.bond_settled[g.envelope_rate > 0]
+        lo = float(decaying.max()) if len(decaying) else math.nan
+        hi = float(growing.min()) if len(growing) else math.nan
+        out.append(
+            {
+                "spacing_ratio": ratio,
+                "stable": lo,
+                "unstable": hi,
+                "below": bifurcation - lo,
+                "above": hi - bifurcation,
+                "width": hi - lo,
+            }
+        )
+    return pd.DataFrame(out, columns=["spacing_ratio", "stable", "unstable", "below", "above", "width"])
+
+
+def lobe_metrics(table: pd.DataFrame, bracket: pd.DataFrame) -> list[Metric]:
+    """A growth rate per seeded point (theory: the Ritz model's) and the bracket's three numbers."""
+    metrics = []
+    for r in table.itertuples():
+        metrics.append(
+            Metric(
+                f"rotating_lobes_rate_{point_tag(r.bond, r.spacing_ratio)}",
+                float(r.envelope_rate),
+                "1/s",
+                "rotating",
+                None,
+                float(r.model_rate),
+                f"Σ0 = {r.bond:g}, a/{r.spacing_ratio:g}: settled Σ {r.bond_settled:.4f}; the two-lobed "
+                f"envelope's growth rate from 10 ms on, the Ritz model's {r.model_rate:+.1f} 1/s",
+            )
+        )
+    for b in bracket.itertuples():
+        where = f"a/{b.spacing_ratio:g}: lobes decay at Σ {b.stable:.4f}, grow at Σ {b.unstable:.4f}"
+        metrics += [
+            Metric(
+                f"rotating_lobes_below_a{b.spacing_ratio:g}",
+                float(b.below),
+                "-",
+                "rotating",
+                None,
+                None,
+                where,
+            ),
+            Metric(
+                f"rotating_lobes_above_a{b.spacing_ratio:g}",
+                float(b.above),
+                "-",
+                "rotating",
+                None,
+                None,
+                where,
+            ),
+            Metric(
+                f"rotating_lobes_width_a{b.spacing_ratio:g}",
+                float(b.width),
+                "-",
+                "rotating",
+                None,
+                None,
+                where,
+            ),
+        ]
+    return metrics
+
+
+def _lobe_series(run_dirs) -> dict:
+    """Each seeded run's |w(t)| (``rotating_study.lobe_amplitude``), by the run directory's tag."""
+    from ..validation.rotating_study import lobe_amplitude
+
+    out = {}
+    for d in run_dirs:
+        ts = pd.read_csv(Path(d) / "timeseries.csv")
+        out[Path(d).name] = (ts["t"].to_numpy(), np.abs(lobe_amplitude(ts)))
+    return out
+
+
+def _lobe_model_curve(drop) -> pd.DataFrame:
+    """The Ritz model's growth rate of the least damped two-lobed wave on the figure's Sigma range."""
+    from ..validation.rotating_study import lobe_rates_theory
+
+    m = drop.material
+    bonds = np.linspace(0.26, 0.36, 11)
+    rates = [
+        float(
+            np.max(
+                lobe_rates_theory(b, drop.radius, m.density, m.surface_tension, m.kinematic_viscosity).real
+            )
+        )
+        for b in bonds
+    ]
+    return pd.DataFrame({"bond": bonds, "rate": rates})
+
+
 def _material(drop) -> dict:
     """The figure's spin-rate axis: the study scene's drop."""
     m = drop.material
     return {"radius": drop.radius, "density": m.density, "surface_tension": m.surface_tension}
 
 
-def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png, accuracy_csv=None) -> None:
+def rotating_outputs(
+    row_jsons,
+    table_csv,
+    metrics_json,
+    figure_png,
+    accuracy_csv=None,
+    lobe_rows=(),
+    lobe_runs=(),
+    lobes_csv=None,
+    lobes_png=None,
+) -> None:
     """The study's table, metrics and figure from its points' rows; with ``accuracy_csv`` also
-    its stage table of the accuracy-vs-cost summary (``accuracy_table``)."""
+    its stage table of the accuracy-vs-cost summary (``accuracy_table``); with ``lobes_csv`` the
+    seeded points' table (``lobe_table``), their metrics and the figure of the lobes' growth."""
     from ..scene import load_scene
     from ..validation.rotating_drop import bifurcation_bond, theory_curve
     from ..validation.rotating_study import SCENE
@@ -180,6 +330,15 @@ def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png, accuracy_cs
             "equivalent-sphere radius)",
         )
     )
+    drop = load_scene(SCENE).drop
+    if lobes_csv is not None:
+        lobes = lobe_table(lobe_rows, drop)
+        bracket = lobe_bracket(lobes, bif)
+        metrics += lobe_metrics(lobes, bracket)
+        io.write_csv(lobes_csv, lobes)
+        io.save_figure(
+            lobe_growth_figure(_lobe_series(lobe_runs), lobes, _lobe_model_curve(drop), bif), lobes_png
+        )
     write_metrics(metrics_json, metrics)
     curve = theory_curve(CURVE_BONDS)
     points = table.rename(columns={"bond_settled": "Sigma"})
@@ -188,7 +347,7 @@ def rotating_outputs(row_jsons, table_csv, metrics_json, figure_png, accuracy_cs
             curve,
             bif,
             mps_points=pd.DataFrame({"bond": points.Sigma, "H": points.H, "ratio": points.spacing_ratio}),
-            material=_material(load_scene(SCENE).drop),
+            material=_material(drop),
         ),
         figure_png,
     )

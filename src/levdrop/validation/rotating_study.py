@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
+from ..fluid.lattice import cell_axes
 from ..io import write_csv
 from ..scene import SceneError, load_scene, parse_overrides
 from .measures import REV
@@ -66,24 +67,48 @@ def start_overrides(
     }
 
 
-def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: float) -> dict:
-    """The settled state of a run's series and its judgement against the theory."""
+def body_aspect_ratio(
+    ts: pd.DataFrame, n_particles: int, spacing: float, density: float, cell_axes
+) -> np.ndarray:
+    """H of the body the particles stand for, per row of a series: sqrt((M_xx + M_yy) / (2 M_zz))
+    with M the centres' second moments about the centroid (from the series' inertia tensor,
+    M_ii = (tr I / 2 - I_ii) / (rho l0^3 N)) plus each cell's own, l0^2/12 times its axes'
+    factors squared (``lattice.cell_axes``).
+
+    The series' H adds the round cube's l0^2/12 on every axis.  On the affinely stretched
+    start that misses the stretch, and the start spheroid's H - 1 comes out 1.25 / 0.71 /
+    0.32 / 0.18 % low at a/6, a/8, a/12, a/16 on spherical shells (Sigma0 = 0.1; 1.58 ...
+    0.22 % at 0.3), an h^2 error of the measure alone, while with the stretched cells it is
+    exact to 0.02 % (paper/rotating.md section 20).  The settling flow moves the particles by
+    a fraction of l0, so the cells keep their start's shape to that order."""
+    inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
+    m = (0.5 * inertia.sum(axis=1, keepdims=True) - inertia) / (density * spacing**3 * n_particles)
+    m = m + spacing * spacing / 12.0 * np.asarray(cell_axes, float) ** 2
+    return np.sqrt(0.5 * (m[:, 0] + m[:, 1]) / m[:, 2])
+
+
+def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, h=None) -> dict:
+    """The settled state of a run's series and its judgement against the theory; ``h`` is the
+    series' H of the body (``body_aspect_ratio``), the series' own column H without it."""
     t = ts["t"].to_numpy()
-    last = ts[t >= t[-1] - SETTLED_FRACTION * (t[-1] - t[0])]
+    in_window = t >= t[-1] - SETTLED_FRACTION * (t[-1] - t[0])
+    last = ts[in_window]
     omega = float(REV * last["omega_z"].mean())  # rev/s in the series
     bond = bond_number(omega, radius, density, surface_tension)
-    h = float(last["H"].mean())
+    h_window = (ts["H"].to_numpy() if h is None else np.asarray(h, float))[in_window]
+    h_mean = float(h_window.mean())
     h_theory = equilibrium_shape(bond).aspect_ratio_moments
     lz = ts["Lz"].to_numpy()
     finite = bool(np.all(np.isfinite(ts.select_dtypes("number").to_numpy())))
     return {
         "omega_settled": omega,
         "bond_settled": bond,
-        "H": h,
-        "H_spread": float(last["H"].max() - last["H"].min()),
+        "H": h_mean,
+        "H_spread": float(h_window.max() - h_window.min()),
+        "H_series": float(last["H"].mean()),
         "H_theory": h_theory,
         # a drop at rest (Sigma = 0) has no H - 1 or L to compare relatively
-        "H_minus_1_error": (h - 1.0) / (h_theory - 1.0) - 1.0 if h_theory - 1.0 > 1e-9 else math.nan,
+        "H_minus_1_error": (h_mean - 1.0) / (h_theory - 1.0) - 1.0 if h_theory - 1.0 > 1e-9 else math.nan,
         "L_drift": float(np.max(np.abs(lz / lz[0] - 1.0))) if lz[0] != 0 else math.nan,
         "volume_change": float(ts["volume"].iloc[-1] / ts["volume"].iloc[0] - 1.0),
         "finite": finite,
@@ -111,7 +136,11 @@ def run_point(
     ts = pd.read_csv(Path(out_dir) / "timeseries.csv")
     row = {"bond": bond, "spacing_ratio": spacing_ratio, "particles": int(metrics["n_particles"])}
     d = scene.drop
-    row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension))
+    cells = cell_axes(scene.numerics.mps.lattice, d.initial.deformation_l2, d.initial.deformation_m2)
+    h = body_aspect_ratio(
+        ts, row["particles"], scene.numerics.mps.particle_spacing, d.material.density, cells
+    )
+    row.update(settled(ts, d.radius, d.material.density, d.material.surface_tension, h))
     # the process CPU time beside the wall time: the accuracy tables rank by it (a point's wall
     # time varies with what else runs on the 2 cores, ``validation.accuracy.with_cost``)
     row.update(steps=int(metrics["steps"]), wall_seconds=wall, cpu_seconds=cpu)

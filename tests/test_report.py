@@ -23,6 +23,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from levdrop import io  # noqa: E402
@@ -84,7 +85,8 @@ def bench(path: Path, seconds: float, cpu: float) -> Path:
     return path
 
 
-def render(tmp_path, ms, figures=None, tables=None, tolerances="") -> str:
+def render(tmp_path, ms, figures=None, tables=None, tolerances="", allow=()) -> str:
+    """The report of ``ms``; the gate must pass but for failures starting with one of ``allow``."""
     (tmp_path / "tol.yaml").write_text(TOLERANCES + tolerances)
     write_metrics(tmp_path / "m.json", ms)
     benches = [
@@ -104,7 +106,7 @@ def render(tmp_path, ms, figures=None, tables=None, tolerances="") -> str:
         extra={"captions": {}},
         rules_dir=ROOT / "workflow" / "rules",
     )
-    assert failures == []
+    assert [f for f in failures if not f.startswith(tuple(allow))] == []
     return (tmp_path / "report.html").read_text()
 
 
@@ -136,19 +138,46 @@ def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
     from levdrop.pipeline.rotating import rotating_outputs
 
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_rotating_study import _row
+    from test_rotating_study import _lobe_run, _row
 
     rows = []
-    for bond, ratio, err in ((0.1, 6, 0.02), (0.1, 8, -0.0085), (0.2, 6, -0.017), (0.2, 8, -0.015)):
+    points = (
+        (0.1, 6, 0.02),
+        (0.1, 8, -0.0085),
+        (0.1, 12, -0.004),
+        (0.2, 6, -0.017),
+        (0.2, 8, -0.015),
+        (0.2, 12, -0.006),
+    )
+    for bond, ratio, err in points:
         io.write_json(tmp_path / f"r{bond}_{ratio}.json", _row(bond, ratio, err))
         rows.append(tmp_path / f"r{bond}_{ratio}.json")
-    rotating_outputs(rows, tmp_path / "rot.csv", tmp_path / "rot.json", tmp_path / "rot.png")
+    lobes = [_lobe_run(tmp_path / "lobes", b, 8, rate) for b, rate in ((0.30, -8.0), (0.33, 12.0))]
+    rotating_outputs(
+        rows,
+        tmp_path / "rot.csv",
+        tmp_path / "rot.json",
+        tmp_path / "rot.png",
+        lobe_rows=[x[0] for x in lobes],
+        lobe_runs=[x[1] for x in lobes],
+        lobes_csv=tmp_path / "lobes.csv",
+        lobes_png=tmp_path / "lobes.png",
+    )
     ms = metrics() + [Metric(**m) for m in io.read_json(tmp_path / "rot.json")["metrics"]]
     tol = (ROOT / "data" / "reference" / "tolerances.yaml").read_text()
     tol = tol[tol.index("rotating_H_error_*:") :]  # the study's judgements, as shipped
-    tables = {"rotating": tmp_path / "rot.csv"}
-    html = render(tmp_path, ms, {"rotating": tmp_path / "rot.png"}, tables, "\n" + tol)
+    tables = {"rotating": tmp_path / "rot.csv", "rotating_lobes": tmp_path / "lobes.csv"}
+    figures = {"rotating": tmp_path / "rot.png", "rotating_lobes": tmp_path / "lobes.png"}
+    # the error at Sigma0 0.1 changes sign: no order to fit, which the gate fails (and only that)
+    html = render(tmp_path, ms, figures, tables, "\n" + tol, allow=("rotating_H_fitted_order_s0.1 = NaN",))
     section = html[html.index('id="spinning-drop"') : html.index("<h2>10.")]
+    # the seeded points: their rates, and the bracket they make (0.30 stable, 0.33 growing)
+    assert "The two-lobed bifurcation" in section and "+12.0" in section and "-8.0" in section
+    assert "a/8: lobes decay at Σ 0.3000, grow at Σ 0.3300 (0.030 apart" in section
+    # the fitted order: a dash where the sign changes, the least-squares slope where it does not
+    slope = np.polyfit(np.log([1 / 6, 1 / 8, 1 / 12]), np.log([0.017, 0.015, 0.006]), 1)[0]
+    assert "Σ0 = 0.1, least squares over a/6 … a/12: –" in section
+    assert f"Σ0 = 0.2, least squares over a/6 … a/12: {slope:.2f}" in section
     assert "Σ = 0.3135" in section and "Largest drift of L in any run: 0.00 %" in section
     from levdrop.validation.rotating_drop import equilibrium_shape
 

@@ -225,13 +225,13 @@ def _row(bond, ratio, error):
 
 
 def _synthetic_rows(tmp_path, scale=0.09):
-    """Row files of a study whose H - 1 error is exactly -scale (6 / ratio)^p: p = 1 at Sigma0 0.1,
+    """Row files of a study whose H - 1 error is exactly -scale (6 / ratio)^p: p = 1.5 at Sigma0 0.1,
     p = 2 at 0.2, at a/6, a/8, a/12."""
     from levdrop import io
     from levdrop.pipeline import rotating as pr
 
     rows = []
-    for bond, p in ((0.1, 1.0), (0.2, 2.0)):
+    for bond, p in ((0.1, 1.5), (0.2, 2.0)):
         for ratio in (6, 8, 12):
             path = tmp_path / f"{pr.point_tag(bond, ratio)}.json"
             io.write_json(path, _row(bond, ratio, -scale * (6 / ratio) ** p))
@@ -254,7 +254,8 @@ def test_pipeline_study_outputs_from_its_points(tmp_path):
     assert {"steps", "wall_seconds"} <= set(t.columns)
     ms = {m.name: m for m in read_metrics([metrics])}
     assert ms["rotating_H_error_s0.2_a12"].value == pytest.approx(-0.027 / 4)
-    assert ms["rotating_H_order_s0.1_a8_a12"].value == pytest.approx(1.0, rel=1e-12)
+    assert ms["rotating_H_order_s0.1_a8_a12"].value == pytest.approx(1.5, rel=1e-12)
+    assert ms["rotating_H_fitted_order_s0.1"].value == pytest.approx(1.5, rel=1e-12)
     assert ms["rotating_H_order_s0.2_a6_a8"].value == pytest.approx(2.0, rel=1e-12)
     assert ms["rotating_bifurcation_bond"].value == pytest.approx(0.31352, abs=1e-5)  # paper/rotating.md
     assert fig.stat().st_size > 10_000
@@ -278,7 +279,7 @@ def test_the_study_is_a_stage_of_the_accuracy_tables(tmp_path):
     summary: the shared columns, one series per Sigma0, the cheapest spacing per target ranked by
     CPU time, and the power fit of the error in l0/a.  Synthetic errors 0.09 (6 / ratio)^p: the
     fit returns p exactly; 10 % is reached first at a/6 (0.09), 3 % at a/12 only for p = 2
-    (0.0225; p = 1 gives 0.045 there), 1 % nowhere."""
+    (0.0225; p = 1.5 gives 0.032 there), 1 % nowhere."""
     from levdrop.pipeline import rotating as pr
     from levdrop.pipeline.accuracy import summary_outputs
     from levdrop.validation.accuracy import COLUMNS
@@ -293,7 +294,7 @@ def test_the_study_is_a_stage_of_the_accuracy_tables(tmp_path):
     fig = tmp_path / "accuracy_rotating.png"
     summary_outputs([acc], out["summary"], out["orders"], tmp_path / "am.json", {"rotating": fig}, "test")
     orders = pd.read_csv(out["orders"]).set_index("series")
-    assert orders.loc["Σ0 0.1", "measured"] == pytest.approx(1.0, rel=1e-9)
+    assert orders.loc["Σ0 0.1", "measured"] == pytest.approx(1.5, rel=1e-9)
     assert orders.loc["Σ0 0.2", "measured"] == pytest.approx(2.0, rel=1e-9)
     assert set(orders.theory) == {1.0}
     summ = pd.read_csv(out["summary"])

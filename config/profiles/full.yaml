@@ -93,10 +93,10 @@ stability:
 
 # The spinning-drop study (issue 14, validation.rotating_study, paper/rotating.md section 13):
 # free drops started at the rotating equilibrium at each Sigma0 and spacing a / ratio, 25 ms
-# (six l = 2 decay times at 50 cSt); ~80 s per a/12 point, ~300 s per a/16 point (17 138
-# particles: the finest spacing shows that the error's convergence slows from order ~1 to ~0.4,
-# paper/rotating.md section 17). Runs only with `--config rotating=true` or the target
-# `rotating_all` (12.8 min on 2 cores from a fresh clone).
+# (six l = 2 decay times at 50 cSt); ~80-130 s per a/12 point, ~300 s per a/16 point (17 139
+# particles: the finest spacing shows where the error's convergence stalls, at Sigma0 0.3,
+# paper/rotating.md section 20). Runs only with `--config rotating=true` or the target
+# `rotating_all` (with the lobes below: 22 min on 2 cores, 2026-12-18).
 rotating:
   bonds: [0.1, 0.2, 0.3]
   ratios: [6, 8, 12, 16]

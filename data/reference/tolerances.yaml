@@ -415,7 +415,7 @@ rotating_H_error_*:
   min: -0.03
   max: 0.03
   optional: true
-  reason: "the settled MPS drop's H - 1 against the theory's second-moment H - 1 at the Sigma the run settled at (paper/rotating.md sections 13, 19); issue 14 asks for 3 % at Sigma <= 0.3 at a/12. With the scene's boundary pressure renormalised_free (the renormalised gradient, exact for a linear pressure up to the surface; the Dirichlet pressure at the particle centres; the surface at the outer layer's half thickness) measured at a/12 +0.14, +0.03, +0.02 % at Sigma0 0.1, 0.2, 0.3, at a/6 and a/8 within 2.1 %, at a/16 +0.17 % (0.3); the pair form it replaced was 10 and 20 % too round at 0.2 and 0.3. 3 % for every spacing of the study: the coarsest (a/6, -2.1 % at 0.1) is within it"
+  reason: "the settled MPS drop's H - 1 (the body's second moments: the particle centres' plus each cell's own, stretched as the start, rotating_study.body_aspect_ratio) against the theory's second-moment H - 1 at the Sigma the run settled at (paper/rotating.md sections 13, 19, 20); issue 14 asks for 3 % at Sigma <= 0.3 at a/12. With the scene's boundary pressure renormalised_free and spiral shells, measured +0.26 / +0.96 / +1.49 % at a/6, +0.35 / +0.63 / +0.96 % at a/8, +0.05 / +0.17 / +0.26 % at a/12 and +0.02 / +0.12 / +0.28 % at a/16 (Sigma0 0.1 / 0.2 / 0.3); the pair form it replaced was 10 and 20 % too round at 0.2 and 0.3. 3 % for every spacing of the study: the coarsest (a/6, +1.5 % at 0.3) is within it"
   summary: "spinning drop: the equilibrium shapes within 3 % of H - 1"
   ci:
     min: null
@@ -433,7 +433,7 @@ rotating_seconds_*:
 rotating_H_order_*:
   status: measured
   optional: true
-  reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): the figure of how fast the shape converges. With renormalised_free the errors are <= 2.1 % at every spacing and change sign between a/6, a/8 and a/12, so no order is fitted (paper/rotating.md section 19)"
+  reason: "the local order of the H - 1 error between two spacings (log of the error ratio over log of the spacing ratio; NaN where the error changes sign): how fast the shape converges from one spacing to the next. Measured (paper/rotating.md section 20): 1.45 / 1.50 from a/6 to a/8 at Sigma0 0.2 / 0.3, about 3.2 from a/8 to a/12, and from a/12 to a/16 3.2 / 1.4 / -0.2 at 0.1 / 0.2 / 0.3 (at 0.3 the error stays at 0.26-0.28 %); the fit over every spacing is rotating_H_fitted_order_*, which is gated"
 rotating_lobes_rate_*:
   status: measured
   optional: true
@@ -465,6 +465,15 @@ rotating_lobes_width_*:
     max: null
     status: measured
     reason: "as rotating_lobes_below_*: a/4, 15 ms"
+rotating_H_fitted_order_*:
+  min: 1.0
+  optional: true
+  reason: "the order of the H - 1 error at one Sigma0 over all the study's spacings (least-squares slope of log |e| against log l0; NaN, and so a failure, when the error changes sign). The MPS operators at the free surface are first-order consistent, so 1 is the least the method must show (issue 14: an order of convergence at a/6, a/8, a/12). Measured on the spiral shells with the body's second moments (paper/rotating.md section 20): 3.00, 2.31, 1.93 at Sigma0 0.1, 0.2, 0.3 over a/6 ... a/16 (2.61, 2.51, 2.57 over a/6 ... a/12)"
+  summary: "spinning drop: H - 1 converges at order >= 1"
+  ci:
+    min: null
+    status: measured
+    reason: "the reduced profile has two spacings (a/4, a/6) of 10 ms: no order to fit"
 rotating_bifurcation_bond:
   status: measured
   optional: true

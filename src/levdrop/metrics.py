@@ -274,8 +274,10 @@ def gate(metrics: list[Metric], bands: dict[str, Band]) -> tuple[list[dict], lis
             row.status = "pass" if miss == 0 else "FAIL"
             if miss:
                 what = f"{row.tolerance} (theory {m.theory})" if band.rel is not None else row.tolerance
+                # a value that is missing or NaN (JSON null: an order with nothing to fit) fails by inf
+                value = "NaN" if m.value is None else f"{m.value:.6g}"
                 row.messages.append(
-                    f"{m.name} = {m.value:.6g} {m.unit} is outside {what} by {miss:.3g} ({m.figure})"
+                    f"{m.name} = {value} {m.unit} is outside {what} by {miss:.3g} ({m.figure})"
                 )
         else:
             row.status = band.status

@@ -86,6 +86,19 @@ def convergence_orders(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out, columns=["bond", "coarse", "fine", "order"])
 
 
+def fitted_orders(table: pd.DataFrame) -> pd.DataFrame:
+    """The order of the H - 1 error at each Sigma0 over all its spacings: the least-squares slope
+    of log |e| against log l0 (scikit-fem's test_convergence), NaN with fewer than three spacings
+    or an error that changes sign (no order to fit)."""
+    out = []
+    for bond, g in table.groupby("bond"):
+        e, ratio = g.H_minus_1_error.to_numpy(float), g.spacing_ratio.to_numpy(float)
+        fit = len(g) >= 3 and (np.all(e > 0) or np.all(e < 0))
+        order = float(np.polyfit(np.log(1.0 / ratio), np.log(np.abs(e)), 1)[0]) if fit else math.nan
+        out.append({"bond": bond, "coarse": ratio.min(), "fine": ratio.max(), "order": order})
+    return pd.DataFrame(out, columns=["bond", "coarse", "fine", "order"])
+
+
 # what the accuracy tables say of the study's points (``validation.accuracy``'s shared format)
 ACCURACY_REFERENCE = "rotating equilibrium (Chandrasekhar 1965), Σ0 {bond:g}"
 ACCURACY_METRIC = "|relative error of H − 1| (second moments) at the run's settled Σ"
@@ -315,6 +328,18 @@ def rotating_outputs(
                 None,
                 None,
                 f"Σ0 = {o.bond:g}, a/{o.coarse:g} → a/{o.fine:g}",
+            )
+        )
+    for o in fitted_orders(table).itertuples():
+        metrics.append(
+            Metric(
+                f"rotating_H_fitted_order_s{o.bond:g}",
+                float(o.order),
+                "-",
+                "rotating",
+                None,
+                None,
+                f"Σ0 = {o.bond:g}, least squares over a/{o.coarse:g} … a/{o.fine:g}",
             )
         )
     bif = bifurcation_bond()

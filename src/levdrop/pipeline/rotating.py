@@ -212,32 +212,9 @@ def lobe_metrics(table: pd.DataFrame, bracket: pd.DataFrame) -> list[Metric]:
         where = f"a/{b.spacing_ratio:g}: lobes decay at Σ {b.stable:.4f}, grow at Σ {b.unstable:.4f}"
         metrics += [
             Metric(
-                f"rotating_lobes_below_a{b.spacing_ratio:g}",
-                float(b.below),
-                "-",
-                "rotating",
-                None,
-                None,
-                where,
-            ),
-            Metric(
-                f"rotating_lobes_above_a{b.spacing_ratio:g}",
-                float(b.above),
-                "-",
-                "rotating",
-                None,
-                None,
-                where,
-            ),
-            Metric(
-                f"rotating_lobes_width_a{b.spacing_ratio:g}",
-                float(b.width),
-                "-",
-                "rotating",
-                None,
-                None,
-                where,
-            ),
+                f"rotating_lobes_{k}_a{b.spacing_ratio:g}", float(getattr(b, k)), "-", "rotating", note=where
+            )
+            for k in ("below", "above", "width")
         ]
     return metrics
 

@@ -164,6 +164,16 @@ def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
         lobes_png=tmp_path / "lobes.png",
     )
     ms = metrics() + [Metric(**m) for m in io.read_json(tmp_path / "rot.json")["metrics"]]
+    # the long seeded run's judgement (its series: test_rotating_study)
+    from levdrop.pipeline.rotating import lobes_long_metrics
+    from levdrop.scene import load_scene
+    from levdrop.validation.rotating_study import SCENE
+
+    summary = {"amplitude_start": 0.06, "amplitude": 0.6, "growth": 10.0, "change": 0.001}
+    summary.update(axis_ratio=2.0, omega_start=400.0, omega=300.0, end_time=0.2)
+    ms += lobes_long_metrics(
+        {"bond": 0.4, "spacing_ratio": 8, "L_drift": 0.0}, summary, load_scene(SCENE).drop
+    )
     tol = (ROOT / "data" / "reference" / "tolerances.yaml").read_text()
     tol = tol[tol.index("rotating_H_error_*:") :]  # the study's judgements, as shipped
     tables = {"rotating": tmp_path / "rot.csv", "rotating_lobes": tmp_path / "lobes.csv"}
@@ -173,6 +183,7 @@ def test_the_spinning_drop_section_renders_its_table_and_orders(tmp_path):
     section = html[html.index('id="spinning-drop"') : html.index("<h2>10.")]
     # the seeded points: their rates, and the bracket they make (0.30 stable, 0.33 growing)
     assert "The two-lobed bifurcation" in section and "+12.0" in section and "-8.0" in section
+    assert "The lobes grew 10.0-fold" in section and "spin 400 → 300 rad/s" in section
     assert "a/8: lobes decay at Σ 0.3000, grow at Σ 0.3300 (0.030 apart" in section
     # the fitted order: a dash where the sign changes, the least-squares slope where it does not
     slope = np.polyfit(np.log([1 / 6, 1 / 8, 1 / 12]), np.log([0.017, 0.015, 0.006]), 1)[0]

@@ -376,3 +376,52 @@ def test_the_bifurcations_bracket_from_seeded_points(tmp_path):
     early, _ = study(tmp_path / "early", {0.28: -21.0, 0.30: 3.0, 0.33: 12.0})
     _, failures = gate(list(early.values()), bands)
     assert any(f.startswith("rotating_lobes_above_a12") for f in failures), failures
+
+
+def test_the_long_lobed_run_is_judged_by_its_growth_and_its_settling(tmp_path):
+    """pipeline.rotating's long seeded run: a synthetic series whose lobes grow logistically from
+    |w| = 0.06 to 0.6 by 60 ms and hold it to 200 ms gives a tenfold growth, no change between
+    the last two quarters, the axis ratio of moments (1 + |w|) : (1 - |w|) in the spin plane
+    (an ellipse whose x^2 and y^2 sums are I_zz (1 -+ |w|) / 2, with the cube term a known
+    offset), the spin it ends at and the gate's passes; the same run stopped at 40 ms, while the
+    lobes still grow, fails the settling band."""
+    from levdrop.metrics import gate, load_bands
+    from levdrop.pipeline import rotating as pr
+    from levdrop.scene import load_scene
+
+    drop = load_scene(rs.SCENE).drop
+
+    def run(end):
+        t = np.linspace(0.0, end, 401)
+        amp = 0.6 / (1.0 + 9.0 * np.exp(-t / 0.006))
+        izz = np.full_like(t, 1e-12)
+        sx, sy = 0.5 * izz * (1 - amp), 0.5 * izz * (1 + amp)  # mass times the sums of x^2, y^2
+        sz = 0.3 * izz
+        ts = pd.DataFrame(
+            {
+                "t": t,
+                "Ixx": sy + sz,
+                "Iyy": sx + sz,
+                "Izz": sx + sy,
+                "Ixy": np.zeros_like(t),
+                "omega_z": (300.0 + 100.0 * np.exp(-t / 0.02)) / (2 * math.pi),
+            }
+        )
+        d = tmp_path / f"long{end:g}"
+        d.mkdir()
+        ts.to_csv(d / "timeseries.csv", index=False)
+        return pr.lobes_long_series(d, 1e-4, 0.0), amp
+
+    series, amp = run(0.2)
+    s = pr.lobes_long_summary(series)
+    assert s["growth"] == pytest.approx(0.6 / 0.06, rel=1e-6)
+    assert abs(s["change"]) < 1e-6
+    assert s["axis_ratio"] == pytest.approx(math.sqrt(1.6 / 0.4), rel=1e-6)  # no cube term: mass 0
+    assert s["omega"] == pytest.approx(300.0, rel=1e-3)
+    row = {"bond": 0.4, "spacing_ratio": 8, "L_drift": 0.0}
+    bands = load_bands("data/reference/tolerances.yaml")
+    _, failures = gate(pr.lobes_long_metrics(row, s, drop), bands)
+    assert not [f for f in failures if f.startswith("rotating")], failures
+    short = pr.lobes_long_summary(run(0.04)[0])
+    _, failures = gate(pr.lobes_long_metrics(row, short, drop), bands)
+    assert any(f.startswith("rotating_lobes_long_change") for f in failures), failures

@@ -75,3 +75,7 @@ rotating:
     ratios: [4]
     seed: 0.03
     end_time: 0.015
+    long:  # a/4, 30 ms: the stage runs, the lobes have not settled
+      bond: 0.40
+      ratio: 4
+      end_time: 0.03

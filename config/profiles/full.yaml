@@ -110,3 +110,7 @@ rotating:
     ratios: [8, 12]
     seed: 0.03
     end_time: 0.04
+    long:  # past the bifurcation until the lobes settle: 200 ms at a/8, ~5 min on one core
+      bond: 0.40
+      ratio: 8
+      end_time: 0.2

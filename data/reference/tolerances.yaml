@@ -474,6 +474,38 @@ rotating_H_fitted_order_*:
     min: null
     status: measured
     reason: "the reduced profile has two spacings (a/4, a/6) of 10 ms: no order to fit"
+rotating_lobes_long_growth:
+  min: 2.0
+  optional: true
+  reason: "the long seeded run (profile rotating.lobes.long: Sigma0 0.40, past the bifurcation) must grow its lobes: the last quarter's two-lobed amplitude over the seed's. 2: well above the seed's own adjustment (the fast wave's transient moves |w| by ~10 %), well below what the linear rate gives in 200 ms; measured 11.4 (a/8, 200 ms; paper/rotating.md section 20)"
+  summary: "spinning drop: past the bifurcation the lobes grow"
+  ci:
+    min: null
+    status: measured
+    reason: "the reduced profile's long run is a/4 over 30 ms: a smoke test of the stage"
+rotating_lobes_long_change:
+  min: -0.02
+  max: 0.02
+  optional: true
+  reason: "the lobes have settled: the two-lobed amplitude's mean over the run's last quarter against its third quarter. The lobed shape's own oscillations decay in ~a^2/(5 nu) = 4 ms at 50 cSt, a tenth of a quarter, so a settled shape changes by its residual ripple only (measured -0.2 % at a/8, 50-200 ms); 2 % is ten times that and a tenth of the last e-fold of the growth"
+  summary: "spinning drop: the lobes' shape settles"
+  ci:
+    min: null
+    max: null
+    status: measured
+    reason: "a/4 over 30 ms: the lobes are still growing"
+rotating_lobes_long_amplitude:
+  status: measured
+  optional: true
+  reason: "the settled two-lobed amplitude |w| = |I_yy - I_xx - 2i I_xy| / I_zz of the long seeded run (its last quarter's mean): the size of the lobes of the two-lobed shape the drop settled into; no theory of that branch is implemented here"
+rotating_lobes_long_axis_ratio:
+  status: measured
+  optional: true
+  reason: "the settled two-lobed shape's ratio of principal axes in the spin plane (square roots of the second moments' eigenvalues, each particle a cube of side l0), the last quarter's mean"
+rotating_lobes_long_bond_end:
+  status: measured
+  optional: true
+  reason: "Sigma at the settled spin of the long seeded run: the lobed drop's moment of inertia is larger, so at the conserved L it turns slower than it started (measured at a/8: 401 -> 295 rad/s, Sigma 0.216 at the end)"
 rotating_bifurcation_bond:
   status: measured
   optional: true

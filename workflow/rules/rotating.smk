@@ -61,12 +61,39 @@ rule rotating_lobe_point:
         "../scripts/rotating_point.py"
 
 
+rule rotating_lobes_long:
+    """The seeded run past the bifurcation (profile rotating.lobes.long), long enough for the
+    lobes to grow and settle into a two-lobed shape."""
+    input:
+        scene="data/scenes/rotating_drop.yaml",
+    output:
+        run=directory("results/rotating/lobes/long"),
+        row="results/rotating/lobes/long.json",
+    params:
+        bond=LOBES["long"]["bond"],
+        ratio=LOBES["long"]["ratio"],
+        end_time=LOBES["long"]["end_time"],
+        seed=LOBES["seed"],
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=30,
+    log:
+        "results/logs/rotating_lobes_long.log",
+    benchmark:
+        "results/benchmarks/rotating_lobes_long.tsv"
+    script:
+        "../scripts/rotating_point.py"
+
+
 rule rotating_table:
     """The study's tables, metrics and figures from its points."""
     input:
         rows=expand("results/rotating/rows/{tag}.json", tag=ROT_TAGS),
         lobe_rows=expand("results/rotating/lobes/rows/{tag}.json", tag=LOBE_TAGS),
         lobe_runs=expand("results/rotating/lobes/runs/{tag}", tag=LOBE_TAGS),
+        long_run="results/rotating/lobes/long",
+        long_row="results/rotating/lobes/long.json",
     output:
         table="results/rotating/rotating_study.csv",
         metrics="results/rotating/rotating_metrics.json",
@@ -74,6 +101,7 @@ rule rotating_table:
         fig=report("results/rotating/rotating_aspect_ratio.png", caption="../report/rotating.rst", category="Spinning drop"),
         lobes="results/rotating/rotating_lobes.csv",
         lobes_fig=report("results/rotating/rotating_lobes.png", caption="../report/rotating_lobes.rst", category="Spinning drop"),
+        long_fig=report("results/rotating/rotating_lobes_long.png", caption="../report/rotating_lobes_long.rst", category="Spinning drop"),
     threads: 1
     resources:
         mem_mb=1000,
@@ -91,6 +119,7 @@ rule rotating_all:
         "results/rotating/rotating_study.csv",
         "results/rotating/rotating_aspect_ratio.png",
         "results/rotating/rotating_lobes.png",
+        "results/rotating/rotating_lobes_long.png",
 
 
 if ROTATING:
@@ -99,6 +128,8 @@ if ROTATING:
     REPORT_FIGURES["rotating"] = "results/rotating/rotating_aspect_ratio.png"
     REPORT_TABLES["rotating_lobes"] = "results/rotating/rotating_lobes.csv"
     REPORT_FIGURES["rotating_lobes"] = "results/rotating/rotating_lobes.png"
+    REPORT_FIGURES["rotating_lobes_long"] = "results/rotating/rotating_lobes_long.png"
     REPORT_BENCHMARKS += [f"results/benchmarks/rotating_point_s{b:g}_a{r:g}.tsv" for b in ROT["bonds"] for r in ROT["ratios"]]
     REPORT_BENCHMARKS += [f"results/benchmarks/rotating_lobe_point_s{b:g}_a{r:g}.tsv" for b in LOBES["bonds"] for r in LOBES["ratios"]]
+    REPORT_BENCHMARKS.append("results/benchmarks/rotating_lobes_long.tsv")
     REPORT_BENCHMARKS.append("results/benchmarks/rotating_table.tsv")

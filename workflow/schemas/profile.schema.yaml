@@ -142,6 +142,14 @@ properties:
           ratios: {type: array, items: {type: number, minimum: 4}, minItems: 1, uniqueItems: true}
           seed: {type: number, exclusiveMinimum: 0, maximum: 0.2}  # drop.initial.deformation_m2
           end_time: {type: number, minimum: 0.015}  # the envelope is fitted from 10 ms on
-        required: [bonds, ratios, seed, end_time]
+          long:  # one seeded run far enough past the bifurcation, long enough for the lobes to settle
+            type: object
+            additionalProperties: false
+            properties:
+              bond: {type: number, minimum: 0, exclusiveMaximum: 0.55}
+              ratio: {type: number, minimum: 4}
+              end_time: {type: number, minimum: 0.02}  # its quarters judge whether it settled
+            required: [bond, ratio, end_time]
+        required: [bonds, ratios, seed, end_time, long]
     required: [bonds, ratios, end_time, lobes]
 required: [coupled_runs, radius_sweep, crosscheck, accuracy, equilibrium, stability, rotating]

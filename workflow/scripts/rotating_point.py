@@ -9,8 +9,9 @@ use_threads(sm.threads)
 run_logged(
     sm.log[0],
     rotating_point,
-    float(sm.wildcards.bond),
-    float(sm.wildcards.ratio),
+    # a point of a grid names them in its path, the long lobed run in its params
+    float(getattr(sm.params, "bond", None) or sm.wildcards.bond),
+    float(getattr(sm.params, "ratio", None) or sm.wildcards.ratio),
     float(sm.params.end_time),
     sm.output.run,
     sm.output.row,

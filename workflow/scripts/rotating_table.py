@@ -16,4 +16,7 @@ run_logged(
     lobe_runs=list(sm.input.lobe_runs),
     lobes_csv=sm.output.lobes,
     lobes_png=sm.output.lobes_fig,
+    long_run=sm.input.long_run,
+    long_row=sm.input.long_row,
+    long_png=sm.output.long_fig,
 )

@@ -257,3 +257,40 @@ def lobe_growth_figure(series: dict, table, model_curve, bifurcation: float):
     ax.legend(loc="lower right", fontsize=8)
     panel_label(ax, "(b)")
     return fig
+
+
+def lobes_long_figure(series, summary: dict, row: dict):
+    """The seeded run past the bifurcation, until the lobes settle (``pipeline.rotating.
+    lobes_long_series`` / ``lobes_long_summary``): (a) the two-lobed amplitude |w| against t, log
+    scale, with its last quarter's mean; (b) the ratio of the principal axes in the spin plane and
+    the spin rate (right axis): the lobed drop turns slower as its moment of inertia grows (L is
+    conserved)."""
+    t = np.asarray(series["t"], float) * 1e3
+    fig, axes = figure(1, 2, figsize=(10.0, 4.0))
+    ax = axes[0]
+    ax.semilogy(t, series["amplitude"], color="C0", lw=1.2, label="MPS")
+    ax.axhline(
+        summary["amplitude"], color="C1", ls="--", lw=1.0, label=f"last quarter: {summary['amplitude']:.3f}"
+    )
+    ax.axvspan(0.75 * t[-1], t[-1], color="0.9", lw=0)
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("two-lobed amplitude |w|")
+    ax.set_title(
+        f"Σ0 = {row['bond']:g} (above the bifurcation), a/{row['spacing_ratio']:g}, seeded |w| = "
+        f"{summary['amplitude_start']:.3f}",
+        fontsize=9,
+    )
+    ax.legend(loc="lower right", fontsize=8)
+    panel_label(ax, "(a)")
+    ax = axes[1]
+    ax.plot(t, series["axis_ratio"], color="C0", lw=1.2, label="axis ratio in the spin plane")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("ratio of the principal axes in the spin plane")
+    right = ax.twinx()
+    right.plot(t, series["omega"], color="C3", lw=1.0, ls="--", label="spin rate")
+    right.set_ylabel("spin rate (rad/s)", color="C3")
+    right.tick_params(axis="y", colors="C3")
+    lines = ax.get_lines() + right.get_lines()
+    ax.legend(lines, [ln.get_label() for ln in lines], loc="center right", fontsize=8)
+    panel_label(ax, "(b)")
+    return fig

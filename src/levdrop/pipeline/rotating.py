@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
-from ..figures.rotating import aspect_ratio_figure, lobe_growth_figure
+from ..figures.rotating import aspect_ratio_figure, lobe_growth_figure, lobes_long_figure
 from ..metrics import Metric, write_metrics
 
 # the theory curve of the figure: Sigma from 0 to just past the bifurcation (0.3135)
@@ -230,6 +230,69 @@ def _lobe_series(run_dirs) -> dict:
     return out
 
 
+def lobes_long_series(run_dir, spacing: float, total_mass: float) -> pd.DataFrame:
+    """The long seeded run's series: t, the two-lobed amplitude |w|, the ratio of the two
+    principal axes in the spin plane (square roots of the in-plane second moments' eigenvalues,
+    each particle a cube of side l0: the lobed shape is far from the start's, so the start's cell
+    stretch no longer applies) and the spin (rad/s)."""
+    from ..validation.rotating_study import lobe_amplitude
+
+    ts = pd.read_csv(Path(run_dir) / "timeseries.csv")
+    inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
+    m = 0.5 * inertia.sum(axis=1, keepdims=True) - inertia  # mass times the sums of x^2, y^2, z^2
+    cube = total_mass * spacing * spacing / 12.0
+    mxx, myy, mxy = m[:, 0] + cube, m[:, 1] + cube, -ts["Ixy"].to_numpy()
+    half, diff = 0.5 * (mxx + myy), np.hypot(0.5 * (mxx - myy), mxy)
+    return pd.DataFrame(
+        {
+            "t": ts["t"],
+            "amplitude": np.abs(lobe_amplitude(ts)),
+            "axis_ratio": np.sqrt((half + diff) / (half - diff)),
+            "omega": 2.0 * math.pi * ts["omega_z"],
+        }
+    )
+
+
+def lobes_long_summary(series: pd.DataFrame) -> dict:
+    """How far the lobes grew and whether they settled: the means over the run's third and last
+    quarters, the relative change between them, the growth from the start."""
+    t = series["t"].to_numpy()
+    q = (t - t[0]) / (t[-1] - t[0])
+    third, last = series[(q >= 0.5) & (q < 0.75)], series[q >= 0.75]
+    amp = float(last["amplitude"].mean())
+    return {
+        "amplitude_start": float(series["amplitude"].iloc[0]),
+        "amplitude": amp,
+        "growth": amp / float(series["amplitude"].iloc[0]),
+        "change": amp / float(third["amplitude"].mean()) - 1.0,
+        "axis_ratio": float(last["axis_ratio"].mean()),
+        "omega_start": float(series["omega"].iloc[0]),
+        "omega": float(last["omega"].mean()),
+        "end_time": float(t[-1]),
+    }
+
+
+def lobes_long_metrics(row: dict, summary: dict, drop) -> list[Metric]:
+    """The long seeded run's metrics: its growth and settling, the settled shape and spin, L."""
+    from ..validation.rotating_drop import bond_number
+
+    m = drop.material
+    bond_end = bond_number(summary["omega"], drop.radius, m.density, m.surface_tension)  # rad/s
+    where = (
+        f"Σ0 = {row['bond']:g}, a/{row['spacing_ratio']:g}, {1e3 * summary['end_time']:g} ms, seed "
+        f"|w| {summary['amplitude_start']:.3f}: the last quarter's |w| {summary['amplitude']:.3f}, "
+        f"axis ratio {summary['axis_ratio']:.3f}, spin {summary['omega_start']:.0f} → "
+        f"{summary['omega']:.0f} rad/s"
+    )
+    return [
+        Metric(f"rotating_lobes_long_{k}", float(summary[k]), "-", "rotating", note=where)
+        for k in ("growth", "change", "amplitude", "axis_ratio")
+    ] + [
+        Metric("rotating_lobes_long_bond_end", bond_end, "-", "rotating", note=where),
+        Metric("rotating_L_drift_lobes_long", float(row["L_drift"]), "-", "rotating", None, 0.0, where),
+    ]
+
+
 def _lobe_model_curve(drop) -> pd.DataFrame:
     """The Ritz model's growth rate of the least damped two-lobed wave on the figure's Sigma range."""
     from ..validation.rotating_study import lobe_rates_theory
@@ -263,10 +326,14 @@ def rotating_outputs(
     lobe_runs=(),
     lobes_csv=None,
     lobes_png=None,
+    long_run=None,
+    long_row=None,
+    long_png=None,
 ) -> None:
     """The study's table, metrics and figure from its points' rows; with ``accuracy_csv`` also
     its stage table of the accuracy-vs-cost summary (``accuracy_table``); with ``lobes_csv`` the
-    seeded points' table (``lobe_table``), their metrics and the figure of the lobes' growth."""
+    seeded points' table (``lobe_table``), their metrics and the figure of the lobes' growth;
+    with ``long_png`` the long seeded run's metrics and figure (``lobes_long_summary``)."""
     from ..scene import load_scene
     from ..validation.rotating_drop import bifurcation_bond, theory_curve
     from ..validation.rotating_study import SCENE
@@ -341,6 +408,14 @@ def rotating_outputs(
         io.save_figure(
             lobe_growth_figure(_lobe_series(lobe_runs), lobes, _lobe_model_curve(drop), bif), lobes_png
         )
+    if long_png is not None:
+        row = io.read_json(long_row)
+        spacing = drop.radius / float(row["spacing_ratio"])
+        total_mass = drop.material.density * spacing**3 * int(row["particles"])
+        series = lobes_long_series(long_run, spacing, total_mass)
+        summary = lobes_long_summary(series)
+        metrics += lobes_long_metrics(row, summary, drop)
+        io.save_figure(lobes_long_figure(series, summary, row), long_png)
     write_metrics(metrics_json, metrics)
     curve = theory_curve(CURVE_BONDS)
     points = table.rename(columns={"bond_settled": "Sigma"})

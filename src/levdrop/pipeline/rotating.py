@@ -51,14 +51,16 @@ def study_table(row_jsons: Sequence[str | Path]) -> pd.DataFrame:
     rows = [io.read_json(p) for p in row_jsons]
     if not rows:
         raise ValueError("the spinning-drop study has no points (profile rotating.bonds / ratios)")
-    for r in rows:  # a row written before the study recorded its CPU time
+    for r in rows:  # a row written before the study recorded its CPU time or the series' H
         r.setdefault("cpu_seconds", math.nan)
+        r.setdefault("H_series", r["H"])
     cols = [
         "bond",
         "spacing_ratio",
         "particles",
         "bond_settled",
         "H",
+        "H_series",
         "H_theory",
         "H_minus_1_error",
         "H_spread",
@@ -101,7 +103,7 @@ def fitted_orders(table: pd.DataFrame) -> pd.DataFrame:
 
 # what the accuracy tables say of the study's points (``validation.accuracy``'s shared format)
 ACCURACY_REFERENCE = "rotating equilibrium (Chandrasekhar 1965), Σ0 {bond:g}"
-ACCURACY_METRIC = "|relative error of H − 1| (second moments) at the run's settled Σ"
+ACCURACY_METRIC = "|relative error of H − 1| (the body's second moments) at the run's settled Σ"
 
 
 def accuracy_table(table: pd.DataFrame) -> pd.DataFrame:

@@ -7,8 +7,9 @@ A point is the scene ``data/scenes/rotating_drop.yaml`` with the overrides of
 equilibrium's Omega (``rotating_drop.spheroid_start``), at the spacing a / ratio.  A run
 conserves its angular momentum L, so the drop settles wherever the MPS equilibrium of that L
 lies; the judgement is therefore self-consistent (paper/rotating.md section 9): the settled
-Omega gives the settled Sigma = rho Omega^2 a^3 / (8 sigma), and the run's second-moment H is
-compared with the theory's ``H_moments`` at that Sigma, as the relative error of H - 1.
+Omega gives the settled Sigma = rho Omega^2 a^3 / (8 sigma), and the H of the body's second
+moments (``body_aspect_ratio``: each particle's cell stretched as the start) is compared with
+the theory's ``H_moments`` at that Sigma, as the relative error of H - 1.
 
     python -m levdrop.validation.rotating_study --bond 0.1 0.2 --ratio 6 8 --out DIR
 
@@ -68,12 +69,12 @@ def start_overrides(
 
 
 def body_aspect_ratio(
-    ts: pd.DataFrame, n_particles: int, spacing: float, density: float, cell_axes
+    ts: pd.DataFrame, n_particles: int, spacing: float, density: float, cells
 ) -> np.ndarray:
     """H of the body the particles stand for, per row of a series: sqrt((M_xx + M_yy) / (2 M_zz))
     with M the centres' second moments about the centroid (from the series' inertia tensor,
     M_ii = (tr I / 2 - I_ii) / (rho l0^3 N)) plus each cell's own, l0^2/12 times its axes'
-    factors squared (``lattice.cell_axes``).
+    factors ``cells`` squared (``lattice.cell_axes``).
 
     The series' H adds the round cube's l0^2/12 on every axis.  On the affinely stretched
     start that misses the stretch, and the start spheroid's H - 1 comes out 1.25 / 0.71 /
@@ -83,7 +84,7 @@ def body_aspect_ratio(
     a fraction of l0, so the cells keep their start's shape to that order."""
     inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
     m = (0.5 * inertia.sum(axis=1, keepdims=True) - inertia) / (density * spacing**3 * n_particles)
-    m = m + spacing * spacing / 12.0 * np.asarray(cell_axes, float) ** 2
+    m = m + spacing * spacing / 12.0 * np.asarray(cells, float) ** 2
     return np.sqrt(0.5 * (m[:, 0] + m[:, 1]) / m[:, 2])
 
 

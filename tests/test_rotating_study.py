@@ -49,7 +49,7 @@ def test_judgement_of_a_series_at_the_theorys_equilibrium():
             "volume": np.full(n, 4.19e-9),
         }
     )
-    j = rs.settled(ts, A, RHO, SIGMA)
+    j = rs.settled(ts, A, RHO, SIGMA, ts["H"])
     assert j["bond_settled"] == pytest.approx(0.15, rel=1e-12)
     assert abs(j["H_minus_1_error"]) < 1e-9
     assert j["L_drift"] == 0.0 and j["finite"]
@@ -382,8 +382,8 @@ def test_the_long_lobed_run_is_judged_by_its_growth_and_its_settling(tmp_path):
     """pipeline.rotating's long seeded run: a synthetic series whose lobes grow logistically from
     |w| = 0.06 to 0.6 by 60 ms and hold it to 200 ms gives a tenfold growth, no change between
     the last two quarters, the axis ratio of moments (1 + |w|) : (1 - |w|) in the spin plane
-    (an ellipse whose x^2 and y^2 sums are I_zz (1 -+ |w|) / 2, with the cube term a known
-    offset), the spin it ends at and the gate's passes; the same run stopped at 40 ms, while the
+    (an ellipse whose x^2 and y^2 sums are I_zz (1 -+ |w|) / 2; the cells' own moments made nil
+    by a 1 nm spacing), the spin it ends at and the gate's passes; the same run stopped at 40 ms, while the
     lobes still grow, fails the settling band."""
     from levdrop.metrics import gate, load_bands
     from levdrop.pipeline import rotating as pr
@@ -410,13 +410,13 @@ def test_the_long_lobed_run_is_judged_by_its_growth_and_its_settling(tmp_path):
         d = tmp_path / f"long{end:g}"
         d.mkdir()
         ts.to_csv(d / "timeseries.csv", index=False)
-        return pr.lobes_long_series(d, 1e-4, 0.0), amp
+        return pr.lobes_long_series(d, 1, 1e-9, 1.0), amp  # l0 = 1 nm: the cube term is nil
 
     series, amp = run(0.2)
     s = pr.lobes_long_summary(series)
     assert s["growth"] == pytest.approx(0.6 / 0.06, rel=1e-6)
     assert abs(s["change"]) < 1e-6
-    assert s["axis_ratio"] == pytest.approx(math.sqrt(1.6 / 0.4), rel=1e-6)  # no cube term: mass 0
+    assert s["axis_ratio"] == pytest.approx(math.sqrt(1.6 / 0.4), rel=1e-6)
     assert s["omega"] == pytest.approx(300.0, rel=1e-3)
     row = {"bond": 0.4, "spacing_ratio": 8, "L_drift": 0.0}
     bands = load_bands("data/reference/tolerances.yaml")

@@ -198,7 +198,7 @@ def lobe_growth_figure(series: dict, table, model_curve, bifurcation: float):
     """The two-lobed bifurcation of the MPS drop (``pipeline.rotating.lobe_table``).
 
     ``series``: run tag (s0.33_a12) -> (t, |w|), the two-lobed amplitude of each seeded run;
-    ``table``: its rows (bond, spacing_ratio, bond_settled, envelope_rate, model_rate);
+    ``table``: its rows (tag, bond, spacing_ratio, bond_settled, envelope_rate, model_rate);
     ``model_curve``: bond, rate of the linear Ritz model.  (a) |w| against t at the finest
     spacing, log scale, with the envelope fitted from 10 ms on; (b) the envelope's growth rate
     against the settled Sigma at every spacing, the model's curve, the exact bifurcation."""
@@ -209,10 +209,9 @@ def lobe_growth_figure(series: dict, table, model_curve, bifurcation: float):
     finest = float(table["spacing_ratio"].max())
     rows = table[table["spacing_ratio"] == finest].sort_values("bond_settled")
     for k, r in enumerate(rows.itertuples()):
-        tag = f"s{r.bond:g}_a{r.spacing_ratio:g}"
-        if tag not in series:
+        if r.tag not in series:
             continue
-        t, w = series[tag]
+        t, w = series[r.tag]
         colour = f"C{k}"
         ax.semilogy(
             t * 1e3, w, color=colour, lw=0.9, label=f"Σ = {r.bond_settled:.3f}: {r.envelope_rate:+.1f} 1/s"

@@ -137,27 +137,32 @@ def accuracy_table(table: pd.DataFrame) -> pd.DataFrame:
     return ordered(pd.DataFrame(rows))
 
 
-def lobe_table(row_jsons: Sequence[str | Path], drop) -> pd.DataFrame:
-    """The seeded points: the Sigma each settled at, the growth rate of the two-lobed envelope
-    from 10 ms on (``rotating_study.lobe_envelope_rate``) and the linear Ritz model's at that
-    Sigma (the least damped of its two waves; paper/rotating.md section 8), by spacing and Sigma."""
+def model_growth_rate(bond: float, drop) -> float:
+    """The growth rate (1/s) of the least damped two-lobed wave of the linear Ritz model at
+    ``bond`` for ``drop`` (``rotating_study.lobe_rates_theory``; paper/rotating.md section 8)."""
     from ..validation.rotating_study import lobe_rates_theory
 
     m = drop.material
+    rates = lobe_rates_theory(bond, drop.radius, m.density, m.surface_tension, m.kinematic_viscosity)
+    return float(np.max(rates.real))
+
+
+def lobe_table(row_jsons: Sequence[str | Path], drop) -> pd.DataFrame:
+    """The seeded points: the Sigma each settled at, the growth rate of the two-lobed envelope
+    from 10 ms on (``rotating_study.lobe_envelope_rate``) and the linear Ritz model's at that
+    Sigma (``model_growth_rate``), by spacing and Sigma; ``tag`` names the point's run."""
     out = []
     for p in row_jsons:
         r = io.read_json(p)
-        model = lobe_rates_theory(
-            r["bond_settled"], drop.radius, m.density, m.surface_tension, m.kinematic_viscosity
-        )
         out.append(
             {
+                "tag": point_tag(r["bond"], r["spacing_ratio"]),
                 "bond": r["bond"],
                 "spacing_ratio": r["spacing_ratio"],
                 "particles": r["particles"],
                 "bond_settled": r["bond_settled"],
                 "envelope_rate": r["envelope_rate"],
-                "model_rate": float(np.max(model.real)),
+                "model_rate": model_growth_rate(r["bond_settled"], drop),
                 "L_drift": r["L_drift"],
                 "finite": r["finite"],
                 "steps": r["steps"],
@@ -232,19 +237,16 @@ def _lobe_series(run_dirs) -> dict:
     return out
 
 
-def lobes_long_series(run_dir, spacing: float, total_mass: float) -> pd.DataFrame:
+def lobes_long_series(run_dir, n_particles: int, spacing: float, density: float) -> pd.DataFrame:
     """The long seeded run's series: t, the two-lobed amplitude |w|, the ratio of the two
-    principal axes in the spin plane (square roots of the in-plane second moments' eigenvalues,
-    each particle a cube of side l0: the lobed shape is far from the start's, so the start's cell
-    stretch no longer applies) and the spin (rad/s)."""
-    from ..validation.rotating_study import lobe_amplitude
+    principal axes in the spin plane (square roots of the eigenvalues of the in-plane second
+    moments, ``rotating_study.body_second_moments`` with round cells: the lobed shape is far
+    from the start's, so the start's cell stretch no longer applies) and the spin (rad/s)."""
+    from ..validation.rotating_study import body_second_moments, lobe_amplitude
 
     ts = pd.read_csv(Path(run_dir) / "timeseries.csv")
-    inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
-    m = 0.5 * inertia.sum(axis=1, keepdims=True) - inertia  # mass times the sums of x^2, y^2, z^2
-    cube = total_mass * spacing * spacing / 12.0
-    mxx, myy, mxy = m[:, 0] + cube, m[:, 1] + cube, -ts["Ixy"].to_numpy()
-    half, diff = 0.5 * (mxx + myy), np.hypot(0.5 * (mxx - myy), mxy)
+    m, mxy = body_second_moments(ts, n_particles, spacing, density)
+    half, diff = 0.5 * (m[:, 0] + m[:, 1]), np.hypot(0.5 * (m[:, 0] - m[:, 1]), mxy)
     return pd.DataFrame(
         {
             "t": ts["t"],
@@ -296,20 +298,9 @@ def lobes_long_metrics(row: dict, summary: dict, drop) -> list[Metric]:
 
 
 def _lobe_model_curve(drop) -> pd.DataFrame:
-    """The Ritz model's growth rate of the least damped two-lobed wave on the figure's Sigma range."""
-    from ..validation.rotating_study import lobe_rates_theory
-
-    m = drop.material
+    """``model_growth_rate`` on the figure's Sigma range."""
     bonds = np.linspace(0.26, 0.36, 11)
-    rates = [
-        float(
-            np.max(
-                lobe_rates_theory(b, drop.radius, m.density, m.surface_tension, m.kinematic_viscosity).real
-            )
-        )
-        for b in bonds
-    ]
-    return pd.DataFrame({"bond": bonds, "rate": rates})
+    return pd.DataFrame({"bond": bonds, "rate": [model_growth_rate(b, drop) for b in bonds]})
 
 
 def _material(drop) -> dict:
@@ -413,8 +404,7 @@ def rotating_outputs(
     if long_png is not None:
         row = io.read_json(long_row)
         spacing = drop.radius / float(row["spacing_ratio"])
-        total_mass = drop.material.density * spacing**3 * int(row["particles"])
-        series = lobes_long_series(long_run, spacing, total_mass)
+        series = lobes_long_series(long_run, int(row["particles"]), spacing, drop.material.density)
         summary = lobes_long_summary(series)
         metrics += lobes_long_metrics(row, summary, drop)
         io.save_figure(lobes_long_figure(series, summary, row), long_png)

@@ -68,13 +68,26 @@ def start_overrides(
     }
 
 
+def body_second_moments(
+    ts: pd.DataFrame, n_particles: int, spacing: float, density: float, cells=(1.0, 1.0, 1.0)
+) -> tuple[np.ndarray, np.ndarray]:
+    """The body's second moments per unit mass about the centroid, per row of a series: the
+    diagonal (rows, 3) and the xy entry (rows,).  The centres' come from the series' inertia
+    tensor, M_ii = (tr I / 2 - I_ii) / (rho l0^3 N), M_xy = -I_xy / (rho l0^3 N); each cell adds
+    its own on the diagonal, l0^2/12 times its axes' factors ``cells`` squared
+    (``lattice.cell_axes``; the round cube by default)."""
+    inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
+    mass = density * spacing**3 * n_particles
+    m = (0.5 * inertia.sum(axis=1, keepdims=True) - inertia) / mass
+    m = m + spacing * spacing / 12.0 * np.asarray(cells, float) ** 2
+    return m, -ts["Ixy"].to_numpy() / mass if "Ixy" in ts else np.zeros(len(ts))
+
+
 def body_aspect_ratio(
     ts: pd.DataFrame, n_particles: int, spacing: float, density: float, cells
 ) -> np.ndarray:
     """H of the body the particles stand for, per row of a series: sqrt((M_xx + M_yy) / (2 M_zz))
-    with M the centres' second moments about the centroid (from the series' inertia tensor,
-    M_ii = (tr I / 2 - I_ii) / (rho l0^3 N)) plus each cell's own, l0^2/12 times its axes'
-    factors ``cells`` squared (``lattice.cell_axes``).
+    of ``body_second_moments`` with each cell stretched as the start (``cells``).
 
     The series' H adds the round cube's l0^2/12 on every axis.  On the affinely stretched
     start that misses the stretch, and the start spheroid's H - 1 comes out 1.25 / 0.71 /
@@ -82,21 +95,19 @@ def body_aspect_ratio(
     0.22 % at 0.3), an h^2 error of the measure alone, while with the stretched cells it is
     exact to 0.02 % (paper/rotating.md section 20).  The settling flow moves the particles by
     a fraction of l0, so the cells keep their start's shape to that order."""
-    inertia = ts[["Ixx", "Iyy", "Izz"]].to_numpy()
-    m = (0.5 * inertia.sum(axis=1, keepdims=True) - inertia) / (density * spacing**3 * n_particles)
-    m = m + spacing * spacing / 12.0 * np.asarray(cells, float) ** 2
+    m, _ = body_second_moments(ts, n_particles, spacing, density, cells)
     return np.sqrt(0.5 * (m[:, 0] + m[:, 1]) / m[:, 2])
 
 
-def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, h=None) -> dict:
+def settled(ts: pd.DataFrame, radius: float, density: float, surface_tension: float, h) -> dict:
     """The settled state of a run's series and its judgement against the theory; ``h`` is the
-    series' H of the body (``body_aspect_ratio``), the series' own column H without it."""
+    H of the body per row (``body_aspect_ratio``)."""
     t = ts["t"].to_numpy()
     in_window = t >= t[-1] - SETTLED_FRACTION * (t[-1] - t[0])
     last = ts[in_window]
     omega = float(REV * last["omega_z"].mean())  # rev/s in the series
     bond = bond_number(omega, radius, density, surface_tension)
-    h_window = (ts["H"].to_numpy() if h is None else np.asarray(h, float))[in_window]
+    h_window = np.asarray(h, float)[in_window]
     h_mean = float(h_window.mean())
     h_theory = equilibrium_shape(bond).aspect_ratio_moments
     lz = ts["Lz"].to_numpy()

@@ -243,6 +243,45 @@ def test_rigid_walls_by_mirror_symmetry_and_separability(scene):
     assert np.max(np.abs(two.amplitude - one.amplitude[:, None])) < 1e-12 * np.max(np.abs(one.amplitude))
 
 
+def test_scipy_ffts_give_numpys_field_to_round_off(scene, monkeypatch):
+    """k-Wave's steps with scipy's FFTs (``kwave_adapter.ScipyFFTNumpy``, what every run uses)
+    against the same run with numpy's, the library's own: the same transforms in another
+    driver, so the steady field may differ by round-off only.  Bound 1e-12 of the field's
+    maximum: ~1e-16 per transform, grown over the run's few hundred steps (measured 3.5e-15
+    on the full profile's 3D box)."""
+    from levdrop.validation import kwave_adapter
+    from levdrop.validation import kwave_model as km
+
+    med = scene.medium
+    settings = km.KWaveSettings(
+        points_per_wavelength=4.0, settle_time_constants=0.2, window_time_constants=0.1
+    )
+    grid = km.make_grid(scene.box, med, 1350.0, (0, 1), settings, med.loss_factor)
+    swap, sims = kwave_adapter.use_scipy_fft, []
+
+    def spy(sim):
+        sims.append(sim)
+        if len(sims) == 1:
+            swap(sim)  # the first run as every run does; the second keeps numpy's namespace
+
+    monkeypatch.setattr(kwave_adapter, "use_scipy_fft", spy)
+    with_scipy = km.solve_box(scene.box, med, {"x-": 1.0}, grid, settings)
+    with_numpy = km.solve_box(scene.box, med, {"x-": 1.0}, grid, settings)
+    assert isinstance(sims[0].xp, kwave_adapter.ScipyFFTNumpy) and sims[1].xp is np
+    scale = np.max(np.abs(with_numpy.amplitude))
+    assert np.max(np.abs(with_scipy.amplitude - with_numpy.amplitude)) < 1e-12 * scale
+
+
+def test_the_fft_swap_refuses_a_simulation_without_its_namespace():
+    from levdrop.validation import kwave_adapter
+
+    class Other:
+        xp = None
+
+    with pytest.raises(AttributeError, match="no numpy namespace 'xp'"):
+        kwave_adapter.use_scipy_fft(Other())
+
+
 def test_kwave_f1_matches_closed_form_at_unit_velocity(scene):
     """Unscaled (unit face velocity) k-Wave vs the closed form, with a 10x shorter time step
     than the default: k-Wave's Stokes term lags half a step, raising c by eta*sin(omega dt/2)

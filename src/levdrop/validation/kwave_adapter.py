@@ -33,6 +33,9 @@ import sys
 import threading
 from types import ModuleType
 
+import numpy as np
+import scipy.fft
+
 _LOCK = threading.Lock()
 SUPPORTED_VERSIONS = ("0.6.2",)
 
@@ -86,6 +89,38 @@ def kwave_solver():
     from kwave.kspaceFirstOrder import kspaceFirstOrder
 
     return kWaveGrid, kWaveMedium, kSource, kSensor, kspaceFirstOrder
+
+
+class ScipyFFTNumpy:
+    """The array namespace k-wave-python's NumPy backend steps with, its ``fft`` scipy's.
+
+    ``kwave.solvers.kspace_solver.Simulation`` computes through ``self.xp``, the module
+    ``numpy`` on the CPU (``cupy`` on a GPU: the namespace is meant to be swapped).  Each
+    step of the 3D box is ~16 complex n-D FFTs, 77 % of its time.  ``numpy.fft.fftn`` loops
+    over the axes in Python, a copy per axis; ``scipy.fft.fftn`` runs the same pocketfft
+    algorithm in one C++ call.  Measured on the full profile's 3D f1 box (108 x 108 x 24, one
+    thread, 120 steps, two alternating rounds): 13.7 / 12.4 s with numpy's, 9.6 / 8.3 s with
+    scipy's, the steady amplitude equal to 3.5e-15 of its maximum (round-off;
+    tests/test_kwave.py checks 1e-12).  Everything else is numpy's own function.
+    """
+
+    fft = scipy.fft
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+
+def use_scipy_fft(simulation) -> None:
+    """Make a ``Simulation`` (before its ``setup``) compute its FFTs with scipy's (``ScipyFFTNumpy``).
+
+    Refuses (AttributeError) if the installed k-wave-python has no ``xp`` namespace to swap, so a
+    future release cannot silently keep numpy's or lose the swap."""
+    if getattr(simulation, "xp", None) is not np:
+        raise AttributeError(
+            f"{type(simulation).__name__} has no numpy namespace 'xp' to swap; levdrop's k-Wave "
+            f"adapter supports k-wave-python {', '.join(SUPPORTED_VERSIONS)}"
+        )
+    simulation.xp = ScipyFFTNumpy()
 
 
 import_kwave()  # see the module docstring: from here on ``import kwave.*`` is offline-safe

@@ -65,7 +65,7 @@ import numpy as np
 from ..acoustics.field import face_scale, mode_amplitude
 from ..geometry import face_axis_sign
 from ..scene import Box, Drive, Medium
-from . import kwave_adapter  # noqa: F401  (imports kwave without the network, before any kwave submodule)
+from . import kwave_adapter  # imports kwave without the network, before any kwave submodule
 
 AXES = "xyz"
 _NP_PER_DB = 1.0 / (20.0 * math.log10(math.e))  # 1 dB = 0.1151 Np
@@ -558,6 +558,7 @@ def solve_box(
         use_kspace=True,
         smooth_p0=False,
     )
+    kwave_adapter.use_scipy_fft(sim)  # the same transforms, 1.45x faster (kwave_adapter.ScipyFFTNumpy)
     sim.setup()
     first_window = grid.ramp_steps + grid.settle_steps
     windows = np.zeros((grid.n_windows,) + shape, complex)

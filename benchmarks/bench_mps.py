@@ -57,7 +57,8 @@ def main() -> None:
 
     from levdrop.fluid.lattice import initial_particles
     from levdrop.fluid.neighbours import NeighbourSearch
-    from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+    from levdrop.fluid.parameters import MPSParameters, stability_limits
+    from levdrop.fluid.step import MPSDrop
     from levdrop.timing import StageTimer
 
     a = 1.0e-3

@@ -32,7 +32,8 @@ import numpy as np
 kind, seconds = sys.argv[1], float(sys.argv[2])
 if kind == "mps":
     from levdrop.fluid.lattice import initial_particles
-    from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+    from levdrop.fluid.parameters import MPSParameters, stability_limits
+    from levdrop.fluid.step import MPSDrop
     a = 1.0e-3
     p = MPSParameters(
         density=1260.0, surface_tension=63.4e-3, kinematic_viscosity=20e-6, particle_spacing=a / 12

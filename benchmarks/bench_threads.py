@@ -31,7 +31,8 @@ import time
 CHILD = r"""
 import json, os, sys, time
 from levdrop.fluid.lattice import initial_particles
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.parameters import MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 ratio, steps = float(sys.argv[1]), int(sys.argv[2])
 a = 1.0e-3
 p = MPSParameters(density=1260.0, surface_tension=63.4e-3, kinematic_viscosity=20e-6,

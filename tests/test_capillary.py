@@ -10,7 +10,8 @@ import pytest
 from levdrop.fluid.capillary import SurfaceOperator, surface_tension_schemes, viscous_substeps
 from levdrop.fluid.diagnostics import drop_diagnostics
 from levdrop.fluid.lattice import initial_particles
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.parameters import MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 
 A = 1.0e-3
 

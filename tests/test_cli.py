@@ -138,3 +138,33 @@ def test_field_unknown_drive_exit_2(coarse_scene, tmp_path, capsys):
     )
     assert "drives.f3" in capsys.readouterr().err
     assert not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["validate", "data/scenes/mps_static_drop.yaml"],
+        ["run", "data/scenes/mps_static_drop.yaml", "--out", "{out}", "--set", "numerics.end_time=100"],
+        ["run", "data/scenes/mps_static_drop.yaml", "--out", "{out}", "--set", "numerics.mps.time_step=1"],
+    ],
+    ids=["validate", "steps_limit", "unstable_step"],
+)
+def test_validation_and_the_work_limits_import_no_solver(argv, tmp_path):
+    """`levdrop validate` and a refusal by the work limits or the step's stability limit build
+    the MPS parameters and the time step from the scene alone (``fluid.parameters``): in a fresh
+    interpreter they import neither numba nor scipy nor pandas, whose imports took ~0.65 s of
+    the 1.1 s such a refusal used to take (0.45-0.5 s now)."""
+    args = [a.replace("{out}", str(tmp_path / "run")) for a in argv]
+    code = (
+        "import sys\n"
+        "from levdrop.cli import main\n"
+        f"rc = main({args!r})\n"
+        "heavy = sorted(m for m in ('numba', 'scipy', 'pandas') if m in sys.modules)\n"
+        "print(rc, ','.join(heavy) or '-')\n"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).parents[1]
+    )
+    rc, heavy = res.stdout.splitlines()[-1].split()
+    assert (int(rc), heavy) == (0 if argv[0] == "validate" else 2, "-"), res.stderr
+    assert not (tmp_path / "run").exists()

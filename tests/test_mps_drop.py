@@ -203,7 +203,8 @@ def pressure_force_acceleration(lattice: str, n: int = 6, duration: float = 3e-3
     """Centroid acceleration (m/s^2, slope of the mean velocity) of a drop at rest, no
     gravity, under LinearPressure(1e4 Pa/m), over the first ``duration``."""
     from levdrop.fluid.lattice import initial_particles
-    from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+    from levdrop.fluid.parameters import MPSParameters, stability_limits
+    from levdrop.fluid.step import MPSDrop
 
     params = MPSParameters(
         density=RHO, surface_tension=SIGMA, kinematic_viscosity=NU, particle_spacing=A / n, **options

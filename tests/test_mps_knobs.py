@@ -16,9 +16,10 @@ import pytest
 from levdrop.fluid import run
 from levdrop.fluid.lattice import initial_particles
 from levdrop.fluid.neighbours import NeighbourSearch, neighbour_list
+from levdrop.fluid.parameters import MPSParameters, stability_limits
 from levdrop.fluid.ppe import JacobiPreconditioner, PPEPreconditioner
 from levdrop.fluid.registry import REGISTRIES
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 from levdrop.scene import Material, MPSNumerics, SceneError, load_scene, schema
 
 SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "mps_l2_oscillation.yaml"

@@ -15,7 +15,8 @@ from scipy.spatial import cKDTree
 from levdrop.fluid.curvature import surface_curvature
 from levdrop.fluid.diagnostics import angular_momentum
 from levdrop.fluid.lattice import initial_particles, ring_shell, ring_shell_lattice, shell_lattice
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.parameters import MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 
 A = 1.0e-3
 SIGMA, RHO, NU = 63.4e-3, 1260.0, 20.0e-6  # glycerol, Table 1

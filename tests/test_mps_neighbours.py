@@ -27,8 +27,9 @@ from levdrop.fluid import operators as ops
 from levdrop.fluid.curvature import _solve_small
 from levdrop.fluid.lattice import initial_particles
 from levdrop.fluid.neighbours import NeighbourSearch, neighbour_list
+from levdrop.fluid.parameters import MPSParameters, stability_limits
 from levdrop.fluid.ppe import PPEPreconditioner, cell_aggregates, galerkin_coarse, ppe_preconditioners
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 
 A = 1.0e-3
 

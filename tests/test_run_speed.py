@@ -16,7 +16,8 @@ from levdrop.fluid.diagnostics import (
 )
 from levdrop.fluid.lattice import initial_particles
 from levdrop.fluid.neighbours import neighbour_list
-from levdrop.fluid.step import MPSDrop, MPSParameters, stability_limits
+from levdrop.fluid.parameters import MPSParameters, stability_limits
+from levdrop.fluid.step import MPSDrop
 
 A = 1.0e-3
 

@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from . import io
 from .limits import Limits, check
 from .rundir import check_writable
 from .scene import Scene, SceneError
+
+if TYPE_CHECKING:  # pandas is imported where a table is read or written: a refusal needs none
+    import pandas as pd
 
 # a --points file is read up to this size (~7 million points of three 12-digit numbers)
 MAX_POINTS_BYTES = 256 << 20
@@ -28,6 +31,8 @@ class InputError(SceneError):
 
 
 def _read_points(path: Path, scene: Scene) -> np.ndarray:
+    import pandas as pd
+
     if path.is_dir():
         raise InputError("--points", f"{path} is a directory; give a CSV file with columns x, y, z")
     try:
@@ -69,6 +74,8 @@ def _read_points(path: Path, scene: Scene) -> np.ndarray:
 
 def field_command(scene: Scene, drive: str, points_csv: Path, out: Path, limits: Limits | None = None) -> int:
     """``levdrop field``: complex p and u of one drive (scaled to its targets), drop present."""
+    import pandas as pd
+
     scene.drive(drive)  # raises SceneError naming the drive if absent
     check_writable(out, "file")
     pts = _read_points(points_csv, scene)
@@ -90,6 +97,8 @@ def field_command(scene: Scene, drive: str, points_csv: Path, out: Path, limits:
 
 def forces_frame(stresses) -> pd.DataFrame:
     """The surface table of ``levdrop forces`` (README): one row per drop surface point."""
+    import pandas as pd
+
     surface = stresses.surface
     return pd.DataFrame(
         {
@@ -142,7 +151,7 @@ def forces_command(scene: Scene, out: Path, limits: Limits | None = None) -> int
 def run_command(scene: Scene, out: Path, resume: bool = False, limits: Limits | None = None) -> int:
     """``levdrop run``: time integration of the scene (MPS drop; coupled to DPSM when the
     scene lists radiation_pressure / reynolds_shear, ``coupling.run_coupled``)."""
-    from .fluid.run import check_runnable
+    from .fluid.parameters import check_runnable
 
     check_runnable(scene)
     check(scene, "run", limits)

@@ -10,7 +10,7 @@ Every subcommand that solves (``field``, ``forces``, ``run``; ``validate`` check
   ceil(L_i / s) ceil(L_j / s) for the wall spacing s (``geometry.face_points``), plus
   numerics.dpsm.drop_surface_points;
 * **MPS steps**: the coupling intervals to numerics.end_time times the sub-steps per
-  interval that ``fluid.run.choose_substeps`` picks for the initial state (the run
+  interval that ``fluid.parameters.choose_substeps`` picks for the initial state (the run
   re-evaluates them with the current speed; a drop set spinning needs more later);
 * **memory**: the interpreter with numpy, scipy and numba (``BASE_BYTES``), one dense
   complex n_W x n_W wall LU per drive kept (16 n_W^2 bytes) plus one being factorised, the
@@ -140,7 +140,7 @@ def mps_steps(scene: Scene) -> tuple[float, float, str]:
     """(steps, dt, limiting criterion) of ``run`` from the initial state (module docstring).
 
     SceneError from ``choose_substeps`` if numerics.mps.time_step exceeds the stability limit."""
-    from .fluid.run import choose_substeps, parameters_from_scene
+    from .fluid.parameters import choose_substeps, parameters_from_scene
 
     d = scene.drop
     # the largest particle speed relative to the centroid at the start: the initial spin

@@ -60,14 +60,16 @@ import zipfile
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Iterator, Sequence
 
 import numpy as np
-import pandas as pd
 
 from . import __version__, io
 from .errors import DamagedFile, RunDirectoryBusy
 from .scene import Scene, SceneError, short
+
+if TYPE_CHECKING:  # pandas is imported where the series is written: a refusal needs none
+    import pandas as pd
 
 LOCK = ".levdrop.lock"
 IDENTITY = "run.json"
@@ -464,6 +466,8 @@ class RunDirectory:
     def snapshot(self, step: int, arrays: dict[str, np.ndarray], rows: list[dict]) -> Path:
         """Journal the rows up to now, then write the snapshot that claims them, then the
         readable partial series.  Returns the snapshot's path."""
+        import pandas as pd
+
         if self._journal_rows is None:
             self.journal.create(self.sha256, rows[0])
             self._journal_rows = 0

@@ -30,7 +30,7 @@ Outputs (all written atomically, ``levdrop.io``):
 
 Time stepping: the coupling interval (numerics.coupling_interval, the article's
 0.2 ms) is split into equal MPS sub-steps no longer than safety_factor times the
-smallest stability limit (advective, viscous, capillary; ``step.stability_limits``),
+smallest stability limit (advective, viscous, capillary; ``parameters.stability_limits``),
 re-evaluated at every interval with the current largest speed.  A scene whose
 numerics.mps.time_step exceeds the stable limit is refused (SceneError) rather
 than run into a blow-up.
@@ -41,7 +41,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -56,8 +55,9 @@ from ..scene import Scene, SceneError
 from ..timing import StageTimer
 from .diagnostics import drop_diagnostics
 from .lattice import initial_particles
+from .parameters import FROM_EFFECTS, MPSParameters, check_runnable, choose_substeps, parameters_from_scene  # noqa: F401  (re-exported: the run's names for them)
 from .resume import carried_state, restore_carried_state
-from .step import MPSDrop, MPSParameters, StepInfo, stability_limits
+from .step import MPSDrop, StepInfo
 from .tractions import HeldTractions, PrescribedTractions, SumOfTractions
 
 COLUMNS = [
@@ -92,36 +92,6 @@ COLUMNS = [
 ]
 
 
-# the MPSParameters fields that are not scene keys of the same name: set from scene.effects
-# (gravity, the physics switches, the air-drag model) or left at their default (solver_maxiter)
-FROM_EFFECTS = ("gravity", "surface_tension_on", "viscosity_on", "air_drag")
-
-
-def parameters_from_scene(scene: Scene) -> MPSParameters:
-    """MPS parameters: drop.material.* and numerics.mps.* copied by name into the fields of the
-    same name; physics the scene does not list (scene.effects) is switched off."""
-    wanted = {f.name for f in fields(MPSParameters)} - set(FROM_EFFECTS)
-    same_name = {
-        f.name: getattr(block, f.name)
-        for block in (scene.drop.material, scene.numerics.mps)
-        for f in fields(block)
-        if f.name in wanted
-    }
-    drag = None
-    if scene.has("air_drag"):
-        if scene.air_drag.model == "stokes":
-            drag = ("stokes", scene.medium.dynamic_viscosity)
-        else:
-            drag = ("article", scene.air_drag.coefficient)
-    return MPSParameters(
-        **same_name,
-        gravity=(0.0, 0.0, -scene.gravity) if scene.has("gravity") else (0.0, 0.0, 0.0),
-        surface_tension_on=scene.has("surface_tension"),
-        viscosity_on=scene.has("viscosity"),
-        air_drag=drag,
-    )
-
-
 def initial_drop(scene: Scene, params: MPSParameters | None = None) -> MPSDrop:
     params = params or parameters_from_scene(scene)
     d = scene.drop
@@ -136,27 +106,6 @@ def initial_drop(scene: Scene, params: MPSParameters | None = None) -> MPSDrop:
         deformation_m2=d.initial.deformation_m2,
     )
     return MPSDrop(params, x, u)
-
-
-def choose_substeps(scene: Scene, params: MPSParameters, umax: float) -> tuple[int, float, str, dict]:
-    """(number of sub-steps per coupling interval, dt, limiting criterion, all limits)."""
-    lim = stability_limits(params, umax)
-    which = min(lim, key=lim.get)
-    stable = scene.numerics.mps.safety_factor * lim[which]
-    interval = scene.numerics.coupling_interval
-    asked = scene.numerics.mps.time_step
-    if asked is not None:
-        if asked > lim[which]:
-            raise SceneError(
-                "numerics.mps.time_step",
-                f"{asked:g} s exceeds the {which} stability limit {lim[which]:.3g} s at this "
-                f"spacing; use null (chosen from the limits) or a step <= {stable:.3g} s",
-            )
-        stable = min(stable, asked)
-    if not math.isfinite(stable):
-        stable = interval
-    n = max(1, math.ceil(interval / stable - 1e-9))
-    return n, interval / n, which, lim
 
 
 def _check_effects(scene: Scene, tractions) -> None:
@@ -338,17 +287,6 @@ def _check_one_drop(drop: MPSDrop, scene: Scene) -> None:
         raise DropBreakup(
             f"the drop broke up into {pieces} pieces (the largest holds "
             f"{100 * largest:.1f} % of the particles) at t = {drop.t:.6g} s"
-        )
-
-
-def check_runnable(scene: Scene) -> None:
-    """A scene whose drop does not move has nothing to integrate in time."""
-    if scene.drop.model != "fluid":
-        raise SceneError(
-            "drop.model",
-            f"{scene.drop.model!r}: a rigid drop has no time integration (no "
-            "MPS); use `levdrop forces` for its surface stresses, or model: fluid "
-            "to run it",
         )
 
 

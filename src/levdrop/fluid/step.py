@@ -43,10 +43,11 @@ from . import operators as ops
 from .capillary import surface_tension_schemes, viscous_substeps
 from .curvature import curvature_forms
 from .neighbours import NeighbourList, NeighbourSearch, neighbour_list
+from .parameters import MPSParameters
 from .ppe import ppe_preconditioners
-from .surface import detect_surface, outward_normals, surface_detections
+from .surface import detect_surface, outward_normals
 from .surface_mesh import spread_surface_forces, star_triangulation, vertex_areas_and_volume
-from .terms import boundary_pressures, pressure_gradients, viscosity_operators
+from .terms import pressure_gradients, viscosity_operators
 
 DIM = 3
 # the star triangulation of the surface points (qhull, ~30 % of a step at N = 7 000) is reused
@@ -58,75 +59,6 @@ TRIANGULATION_REUSE_STEPS = 10
 # the degree of its smoothing fit, and the fewest surface particles it is fitted on
 SURFACE_OFFSET_DEGREE = 4
 SURFACE_FIT_MIN = 40
-# the knobs of MPSParameters that name a variant (each registry's key ends in the field's name)
-VARIANT_REGISTRIES = (
-    pressure_gradients,
-    boundary_pressures,
-    viscosity_operators,
-    surface_detections,
-    curvature_forms,
-    ppe_preconditioners,
-    surface_tension_schemes,
-)
-
-
-@dataclass(frozen=True)
-class MPSParameters:
-    """Everything the MPS step needs, in SI units.
-
-    A field named like a scene key holds that key's value (``drop.material.*`` and
-    ``numerics.mps.*``; ``run.parameters_from_scene`` copies them by name, and the
-    schema documents each); the last four follow the scene's ``effects``.  A named
-    variant must be registered (``registry``): an unknown one is refused here, with
-    the registered names.
-    """
-
-    density: float  # rho_L, kg/m^3
-    surface_tension: float  # sigma, N/m
-    kinematic_viscosity: float  # nu, m^2/s
-    particle_spacing: float  # l0, m
-    influence_radius_ratio: float = 2.1  # r_e / l0
-    pressure_gradient: str = "conservative"  # terms.pressure_gradients
-    # the conservative gradient's boundary term on the surface particles: terms.boundary_pressures
-    boundary_pressure: str = "normal_area"
-    viscosity_operator: str = "central"  # terms.viscosity_operators
-    surface_detection: str = "cone"  # surface.surface_detections
-    surface_threshold: float = 0.8  # d < threshold d0 (number_density)
-    curvature_form: str = "kernel"  # curvature.curvature_forms
-    curvature_radius_ratio: float = 2.5  # fit window / l0
-    density_correction: float = 0.01  # gamma of the PPE source
-    # add the viscous normal stress 2 mu e_nn to the Dirichlet pressure (the normal-stress
-    # condition p = p_ext + sigma kappa + 2 mu du_n/dn of a free surface); off: see the schema
-    viscous_normal_stress: bool = False
-    ppe_preconditioner: str = "two_level"  # ppe.ppe_preconditioners
-    # how sigma kappa enters the PPE: capillary.surface_tension_schemes (explicit: the article's)
-    surface_tension_scheme: str = "explicit"
-    solver_rtol: float = 1e-8  # CG relative residual
-    solver_maxiter: int = 2000  # CG iterations before the step gives up (not a scene key)
-    # Verlet skin as a fraction of r_e (``neighbours.NeighbourSearch``); None: a fresh search every step
-    neighbour_skin: float | None = 0.1
-    # from scene.effects
-    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s^2 (zero when the effect is off)
-    surface_tension_on: bool = True
-    viscosity_on: bool = True
-    # air drag (STUDY section 6): None, ("stokes", eta0) or ("article", coefficient 1/s)
-    air_drag: tuple[str, float] | None = None
-
-    def __post_init__(self):
-        for registry in VARIANT_REGISTRIES:
-            # the field is the last part of the registry's scene key; an unknown name raises
-            # the one-line SceneError naming the key and the registered variants
-            registry[getattr(self, registry.key.rsplit(".", 1)[1])]
-
-    @property
-    def influence_radius(self) -> float:
-        return self.influence_radius_ratio * self.particle_spacing
-
-    @property
-    def mass(self) -> float:
-        return self.density * self.particle_spacing**3
-
-
 # a traction provider (see ``tractions``): (t, SurfacePoints) -> (prad (Ns,), tau (Ns, 3))
 TractionFn = Callable[[float, SurfacePoints], tuple[np.ndarray, np.ndarray]]
 
@@ -156,24 +88,6 @@ class StepInfo:
     n_surface: int = 0
     cg_iterations: int = 0
     cg_residual: float = 0.0
-
-
-def stability_limits(p: MPSParameters, umax: float) -> dict[str, float]:
-    """Explicit-step limits (STUDY section 5): advective CFL 0.2 l0/u, viscous 0.2 l0^2/nu,
-    capillary sqrt(rho l0^3 / (2 pi sigma)).  A missing physics gives +inf."""
-    l0 = p.particle_spacing
-    # the semi-implicit surface tension has no capillary limit and sub-cycles the viscous term
-    # (``capillary``): only the advective limit (and the coupling interval) sets its step
-    semi = p.surface_tension_scheme == "semi_implicit"
-    viscous = p.viscosity_on and p.kinematic_viscosity > 0 and not semi
-    capillary = p.surface_tension_on and p.surface_tension > 0 and not semi
-    return {
-        "advective": 0.2 * l0 / umax if umax > 0 else math.inf,
-        "viscous": 0.2 * l0 * l0 / p.kinematic_viscosity if viscous else math.inf,
-        "capillary": (
-            math.sqrt(p.density * l0**3 / (2 * math.pi * p.surface_tension)) if capillary else math.inf
-        ),
-    }
 
 
 class MPSDrop:

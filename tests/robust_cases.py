@@ -12,11 +12,15 @@ fingerprints a directory.  ``SMALL_RUN``: the a/6 run the kill tests interrupt.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import io
+import json
 import math
 import os
+import select
+import signal
 import subprocess
 import sys
 import tempfile
@@ -102,6 +106,76 @@ def run_cli(args: list[str], env: dict | None = None, timeout: float = 120.0, cw
         err.seek(0)
         text = err.read().decode(errors="replace")
     return Outcome(returncode, text, seconds, maxrss_kb / 1024.0)
+
+
+# The kill-and-resume tests start ~90 runs of `levdrop run`.  A fresh interpreter spends ~1 s
+# of such a small run's ~2 s importing numpy, scipy, numba and pandas and setting up numba's
+# CPU target before the first step.  What those tests examine is what a run leaves on disk when
+# it is killed, and what --resume makes of it, not the interpreter's start.  So they start the
+# CLI as a child forked from one interpreter that has imported levdrop's run path already
+# (tests/cli_server.py, started once per session).  The child is a process of its own:
+# LEVDROP_FAULT's SIGKILL kills it and only it, and its files are real files.  It runs
+# ``levdrop.cli.main(ARGS)`` and exits with the status `python -m levdrop.cli` would.  The
+# fuzz's refusals, the reference runs, the random-instant kills and the two-process lock test
+# still start a fresh interpreter (``run_cli``), so the real start is tested too.  Measured (a/6,
+# 1 ms): a run 1.8 -> 0.8 s, a killed run 1.3 -> 0.6 s, a resume 1.6 -> 0.7 s.
+_SERVER: subprocess.Popen | None = None
+
+
+def _cli_server() -> subprocess.Popen:
+    global _SERVER
+    if _SERVER is None or _SERVER.poll() is not None:
+        _SERVER = subprocess.Popen(
+            [sys.executable, str(Path(__file__).with_name("cli_server.py"))],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        atexit.register(_stop_cli_server, _SERVER)
+    return _SERVER
+
+
+def _stop_cli_server(server: subprocess.Popen) -> None:
+    server.stdin.close()  # the server stops at the end of its stdin
+    server.wait(timeout=60)
+
+
+def _answer(server: subprocess.Popen, timeout: float) -> dict | None:
+    """The server's next JSON line, or None after ``timeout`` seconds."""
+    ready, _, _ = select.select([server.stdout], [], [], timeout)
+    return json.loads(server.stdout.readline()) if ready else None
+
+
+def run_cli_preloaded(args: list[str], env: dict | None = None, timeout: float = 120.0, cwd=None) -> Outcome:
+    """``levdrop.cli.main(ARGS)`` in a child of the fork server (comment above): its exit status
+    (a negative signal number if killed), stderr and wall time; no peak memory (a forked child
+    counts the server's pages).  ``env`` may set LEVDROP_FAULT only: the child has the libraries
+    as the server imported them, so a variable read at import (NUMBA_NUM_THREADS, ...) must be
+    the server's."""
+    extra = dict(env or {})
+    if set(extra) - {"LEVDROP_FAULT"}:
+        raise ValueError(
+            f"run_cli_preloaded sets LEVDROP_FAULT only, not {sorted(set(extra) - {'LEVDROP_FAULT'})}"
+        )
+    server = _cli_server()
+    with tempfile.NamedTemporaryFile() as err:
+        t0 = time.perf_counter()
+        request = {
+            "args": list(args),
+            "env": {**os.environ, **extra},
+            "cwd": cwd and str(cwd),
+            "err": err.name,
+        }
+        server.stdin.write(json.dumps(request) + "\n")
+        server.stdin.flush()
+        pid = _answer(server, 60.0)["pid"]
+        done = _answer(server, timeout)
+        if done is None:
+            os.kill(pid, signal.SIGKILL)
+            done = _answer(server, 60.0)
+        seconds = time.perf_counter() - t0
+        text = Path(err.name).read_text(errors="replace")
+    return Outcome(done["status"], text, seconds, math.nan)
 
 
 def main_in_process(args: list[str]) -> Outcome:

@@ -33,6 +33,7 @@ from robust_cases import (
     Measured,
     assert_refused,
     run_cli,
+    run_cli_preloaded,
     small_sets,
     tree_state,
 )
@@ -103,7 +104,7 @@ def same_run(a: Path, b: Path) -> None:
 
 
 def resume_to_the_end(out: Path) -> None:
-    res = run_cli(run_args(out, "--resume"), timeout=600)
+    res = run_cli_preloaded(run_args(out, "--resume"), timeout=600)
     assert res.returncode == 0, res.stderr
 
 
@@ -113,7 +114,7 @@ def test_sigkill_at_every_instant_then_resume_gives_the_same_numbers(point, refe
     and the last snapshot identical to the uninterrupted run (no gap, no duplicate row)."""
     ref, _ = reference
     out = tmp_path / "run"
-    killed = run_cli(run_args(out), env={"LEVDROP_FAULT": point}, timeout=600)
+    killed = run_cli_preloaded(run_args(out), env={"LEVDROP_FAULT": point}, timeout=600)
     assert killed.returncode == -signal.SIGKILL, f"{point}: not killed ({killed.returncode}): {killed.stderr}"
     if point != "complete:1":
         assert not (out / "metrics.json").exists(), "an interrupted run looks complete"
@@ -130,7 +131,7 @@ def test_sigkill_of_a_fresh_run_over_a_finished_one(point, reference, tmp_path):
     ref, _ = reference
     out = tmp_path / "run"
     shutil.copytree(ref, out)
-    killed = run_cli(run_args(out), env={"LEVDROP_FAULT": point}, timeout=600)
+    killed = run_cli_preloaded(run_args(out), env={"LEVDROP_FAULT": point}, timeout=600)
     assert killed.returncode == -signal.SIGKILL
     resume_to_the_end(out)
     same_run(ref, out)
@@ -141,8 +142,8 @@ def test_sigkill_twice_then_resume(reference, tmp_path):
     resumed again: the uninterrupted numbers."""
     ref, _ = reference
     out = tmp_path / "run"
-    assert run_cli(run_args(out), env={"LEVDROP_FAULT": "interval:2"}).returncode == -signal.SIGKILL
-    again = run_cli(run_args(out, "--resume"), env={"LEVDROP_FAULT": "snapshot:1"})
+    assert run_cli_preloaded(run_args(out), env={"LEVDROP_FAULT": "interval:2"}).returncode == -signal.SIGKILL
+    again = run_cli_preloaded(run_args(out, "--resume"), env={"LEVDROP_FAULT": "snapshot:1"})
     assert again.returncode == -signal.SIGKILL
     resume_to_the_end(out)
     same_run(ref, out)
@@ -182,7 +183,7 @@ def test_a_full_disk_stops_with_one_line_and_resumes_exactly(size, reference, tm
         pytest.skip("cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN)")
     try:
         out = disk / "run"
-        res = run_cli(run_args(out), timeout=600)
+        res = run_cli_preloaded(run_args(out), timeout=600)
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 4, res.stderr
         assert lines[-1].startswith(f"levdrop: I/O error: {out}") and "No space left on device" in lines[-1]
@@ -203,7 +204,7 @@ def test_enospc_in_each_kind_of_write_resumes_exactly(point, reference, tmp_path
     series: exit 4 with one line, nothing half-written; --resume: the uninterrupted numbers."""
     ref, _ = reference
     out = tmp_path / "run"
-    res = run_cli(run_args(out), env={"LEVDROP_FAULT": f"{point}:enospc"})
+    res = run_cli_preloaded(run_args(out), env={"LEVDROP_FAULT": f"{point}:enospc"})
     lines = res.stderr.strip().splitlines()
     assert res.returncode == 4 and lines[-1].startswith("levdrop: I/O error: "), res.stderr
     assert "No space left on device" in lines[-1] and "Traceback" not in res.stderr
@@ -220,11 +221,13 @@ def test_sigkill_of_a_coupled_run_then_resume_gives_the_same_numbers(tmp_path):
     sets = ["--set=numerics.end_time=6e-4", "--set=numerics.snapshot_interval=2e-4"]
     ref, out = tmp_path / "reference", tmp_path / "cut"
     assert run_cli(["run", scene, "--out", str(ref), *sets], timeout=900).returncode == 0
-    killed = run_cli(
+    killed = run_cli_preloaded(
         ["run", scene, "--out", str(out), *sets], env={"LEVDROP_FAULT": "snapshot:3"}, timeout=900
     )
     assert killed.returncode == -signal.SIGKILL
-    assert run_cli(["run", scene, "--out", str(out), "--resume", *sets], timeout=900).returncode == 0
+    assert (
+        run_cli_preloaded(["run", scene, "--out", str(out), "--resume", *sets], timeout=900).returncode == 0
+    )
     same_run(ref, out)
 
 
@@ -305,8 +308,10 @@ def test_fuzz_through_the_cli_bounds():
 def test_resume_of_another_scene_through_the_cli_names_the_keys(reference, tmp_path):
     """--resume of a cut run with two keys edited: one line naming both, the directory unchanged."""
     out = tmp_path / "run"
-    assert run_cli(run_args(out), env={"LEVDROP_FAULT": "snapshot:3"}).returncode == -signal.SIGKILL
+    assert run_cli_preloaded(run_args(out), env={"LEVDROP_FAULT": "snapshot:3"}).returncode == -signal.SIGKILL
     before = tree_state(out)
-    res = run_cli(run_args(out, "--resume", "--set=drop.material.density=1200", "--set=gravity=9.81"))
+    res = run_cli(  # a refusal: its bounds are the real interpreter's (assert_refused)
+        run_args(out, "--resume", "--set=drop.material.density=1200", "--set=gravity=9.81")
+    )
     assert_refused(res, "drop.material.density, gravity")
     assert tree_state(out) == before

@@ -42,6 +42,7 @@ from robust_cases import (
     main_in_process,
     numeric_keys,
     run_cli,
+    run_cli_preloaded,
     scene_doc,
     set_path,
     small_sets,
@@ -310,7 +311,7 @@ def test_kill_between_snapshot_and_series_resumes_exactly(reference, tmp_path):
     a snapshot's write (its temporary file left behind).  --resume: the reference numbers."""
     for point in ("snapshot:2", "snapshot_tmp:3"):
         out = tmp_path / point.replace(":", "_")
-        killed = run_cli(small_run(out), env={"LEVDROP_FAULT": point}, timeout=300)
+        killed = run_cli_preloaded(small_run(out), env={"LEVDROP_FAULT": point}, timeout=300)
         assert killed.returncode == -signal.SIGKILL, killed.stderr
         assert not (out / "timeseries.csv").exists() and not (out / "metrics.json").exists()
         res = main_in_process(small_run(out, "--resume"))
@@ -338,7 +339,7 @@ def test_a_run_with_state_carried_between_steps_killed_at_a_snapshot_resumes_exa
     res = main_in_process(small_run(ref, *extra))
     assert res.returncode == 0, res.stderr
     out = tmp_path / "killed"
-    killed = run_cli(small_run(out, *extra), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
+    killed = run_cli_preloaded(small_run(out, *extra), env={"LEVDROP_FAULT": "snapshot:2"}, timeout=300)
     assert killed.returncode == -signal.SIGKILL, killed.stderr
     res = main_in_process(small_run(out, "--resume", *extra))
     assert res.returncode == 0, res.stderr
@@ -372,7 +373,7 @@ def test_damaged_snapshots_are_one_line_on_resume_and_export(reference, tmp_path
     import shutil
 
     out = tmp_path / "run"
-    killed = run_cli(small_run(out), env={"LEVDROP_FAULT": "partial:3"}, timeout=300)
+    killed = run_cli_preloaded(small_run(out), env={"LEVDROP_FAULT": "partial:3"}, timeout=300)
     assert killed.returncode == -signal.SIGKILL
     last = sorted((out / "snapshots").glob("snap_*.npz"))[-1]
     for damage in (lambda b: b[: len(b) // 2], lambda b: b""):

@@ -27,7 +27,7 @@ class MPSParameters:
     """Everything the MPS step needs, in SI units.
 
     A field named like a scene key holds that key's value (``drop.material.*`` and
-    ``numerics.mps.*``; ``run.parameters_from_scene`` copies them by name, and the
+    ``numerics.mps.*``; ``parameters_from_scene`` copies them by name, and the
     schema documents each); the last four follow the scene's ``effects``.  A named
     variant must be registered (``registry``): an unknown one is refused here, with
     the registered names.

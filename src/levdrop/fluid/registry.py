@@ -13,7 +13,8 @@ one small function or class per variant, registered under the name the scene use
 
 and chosen by that name, ``pressure_gradients[params.pressure_gradient]``.  The
 registry is the one list of the allowed names: the scene schema's enum of the key
-repeats it for the error at the edge, and a test checks the two agree
+repeats it for the error at the edge and for ``parameters.MPSParameters`` (which checks a
+name without importing the compiled variants), and a test checks the two agree
 (``REGISTRIES`` maps each scene key to its registry).  The pattern is Dedalus'
 (``timesteppers.add_scheme``: schemes registered by a decorator and looked up by
 name); composing the step from one small term per piece of physics is PySPH's

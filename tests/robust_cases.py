@@ -219,15 +219,17 @@ def tree_state(path: Path) -> dict | None:
     return out
 
 
-def assert_refused(outcome: Outcome, key: str, where: str = "") -> None:
-    """Exit 2, one line naming ``key`` first, no traceback, within the bounds."""
+def assert_refused(outcome: Outcome, key: str, where: str = "", bounds: bool = True) -> None:
+    """Exit 2, one line naming ``key`` first, no traceback, within the bounds (``bounds``: the
+    wall time and peak memory of a fresh interpreter; off for a fork-server child)."""
     lines = outcome.stderr.strip().splitlines()
     assert outcome.returncode == 2, f"{where}: exit {outcome.returncode}: {outcome.stderr[-2000:]}"
     assert len(lines) == 1, f"{where}: {len(lines)} lines: {outcome.stderr[-2000:]}"
     assert "Traceback" not in outcome.stderr
     assert lines[0].startswith(f"levdrop: error: {key}:"), f"{where}: expected key {key!r}: {lines[0]}"
-    assert outcome.seconds < CASE_SECONDS, f"{where}: {outcome.seconds:.2f} s"
-    assert outcome.megabytes < CASE_MEGABYTES, f"{where}: {outcome.megabytes:.0f} MB"
+    if bounds:
+        assert outcome.seconds < CASE_SECONDS, f"{where}: {outcome.seconds:.2f} s"
+        assert outcome.megabytes < CASE_MEGABYTES, f"{where}: {outcome.megabytes:.0f} MB"
 
 
 # ----------------------------------------------------------------------------- scenes

@@ -274,9 +274,12 @@ def test_two_runs_started_together_one_is_refused_naming_the_lock(reference, tmp
 )
 @given(data=st.data())
 def test_fuzz_every_class_through_the_cli(cls, data, reference, tmp_path_factory):
-    """Each class of bad input through `python -m levdrop.cli` (3 examples each): exit 2, one
-    line naming the key, no traceback, --out unchanged, < 5 s wall and < 500 MB peak RSS of the
-    process (os.wait4)."""
+    """Each class of bad input through the command line (3 examples each): exit 2, one line
+    naming the key, no traceback, --out unchanged.  The first example of a class runs as
+    `python -m levdrop.cli`, a fresh interpreter, within < 5 s wall and < 500 MB peak RSS of
+    the process (os.wait4); the other two run in a child of the fork server
+    (``run_cli_preloaded``), which has no interpreter start to time and no peak of its own
+    (a forked child counts the server's pages), so only their outcome is checked."""
     ref, _ = reference
     case = data.draw(BAD_INPUT[cls])
     work = tmp_path_factory.mktemp("fuzz")
@@ -286,10 +289,13 @@ def test_fuzz_every_class_through_the_cli(cls, data, reference, tmp_path_factory
     shutil.copytree(ref, finished)
     args, out = case.argv(work, finished)
     before = tree_state(out)
-    res = run_cli(args, env={"LEVDROP_FAULT": "locked:*:enospc"}, timeout=60)
-    assert_refused(res, case.expected_key(work), where=f"{cls} {args}")
+    fresh = cls not in FUZZ.classes
+    run = run_cli if fresh else run_cli_preloaded
+    res = run(args, env={"LEVDROP_FAULT": "locked:*:enospc"}, timeout=60)
+    assert_refused(res, case.expected_key(work), where=f"{cls} {args}", bounds=fresh)
     assert tree_state(out) == before
-    FUZZ.add(cls, res)
+    if fresh:
+        FUZZ.add(cls, res)
     shutil.rmtree(work)
 
 
@@ -298,8 +304,8 @@ def test_fuzz_through_the_cli_bounds():
     if not FUZZ.cases:
         pytest.skip("the fuzz test did not run")
     print(
-        f"\nCLI fuzz: {FUZZ.cases} cases of {len(FUZZ.classes)} classes; max {FUZZ.seconds:.2f} s, "
-        f"{FUZZ.megabytes:.0f} MB peak RSS"
+        f"\nCLI fuzz, fresh interpreters: {FUZZ.cases} cases of {len(FUZZ.classes)} classes; "
+        f"max {FUZZ.seconds:.2f} s, {FUZZ.megabytes:.0f} MB peak RSS"
     )
     assert FUZZ.seconds < CASE_SECONDS and FUZZ.megabytes < CASE_MEGABYTES
     assert len(FUZZ.classes) >= 30

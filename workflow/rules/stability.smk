@@ -1,7 +1,8 @@
 # The stability suite: the heavier hard cases of tests/test_stability.py (marked slow) and the
 # 500 ms run, and, where the profile asks (stability.fault_tests), the fault tests of
 # tests/test_faults.py (issue 12: SIGKILL at every instant of a run and resume, a full disk,
-# concurrent runs, the CLI fuzz; 408 s of the suite's 492 s in the full profile, 2026-12-17);
+# concurrent runs, the CLI fuzz; 408 s of the suite's 492 s in the full profile on 2026-12-17, ~120 s of
+# 242 s since the kill-and-resume runs fork from a preloaded interpreter, tests/cli_server.py);
 # each case with its outcome in the report, and the gate fails when one fails (metric
 # stability_failed_cases).
 STABILITY_TESTS = ["tests/test_stability.py", "tests/test_mps_drop.py"]

@@ -6,7 +6,9 @@ with exit status 2 and one line ``levdrop: error: KEY: ...`` naming ``Case.key``
 traceback, nothing created or removed in ``--out``, within ``CASE_SECONDS`` and
 ``CASE_MEGABYTES``.  ``numeric_keys`` lists every numeric key of a scene (from the schema),
 for the NaN/inf test of every key.  ``run_cli`` runs the CLI in a subprocess and measures
-its wall time and peak memory (``os.wait4`` in a launcher: the child's own ru_maxrss); ``tree_state``
+its wall time and peak memory (``os.wait4`` in a launcher: the child's own ru_maxrss);
+``run_cli_preloaded`` runs it as a child of a fork server that has imported it (the kill-and-resume
+runs; no interpreter start, no peak memory of its own); ``tree_state``
 fingerprints a directory.  ``SMALL_RUN``: the a/6 run the kill tests interrupt.
 """
 
@@ -118,7 +120,8 @@ def run_cli(args: list[str], env: dict | None = None, timeout: float = 120.0, cw
 # ``levdrop.cli.main(ARGS)`` and exits with the status `python -m levdrop.cli` would.  The
 # fuzz's refusals, the reference runs, the random-instant kills and the two-process lock test
 # still start a fresh interpreter (``run_cli``), so the real start is tested too.  Measured (a/6,
-# 1 ms): a run 1.8 -> 0.8 s, a killed run 1.3 -> 0.6 s, a resume 1.6 -> 0.7 s.
+# 1 ms, two rounds): a run 1.6-1.8 -> 0.35-0.45 s, a killed run 1.2-1.4 -> 0.2-0.3 s, a resume
+# 1.7-1.8 -> 0.3-0.5 s.
 _SERVER: subprocess.Popen | None = None
 
 

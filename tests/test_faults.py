@@ -8,8 +8,12 @@ and stopped by a full disk (a real tmpfs, and ENOSPC injected into each kind of 
 each time ``--resume`` must give a timeseries.csv identical byte for byte, and a last
 snapshot identical array for array, to the uninterrupted run.  Two runs started together
 into one directory: one runs, the other is refused naming the lock.  The fuzz test of
-tests/test_robust.py again, every class through the real command line with its own peak
-memory measured.
+tests/test_robust.py again, every class through the command line: its first example in a
+fresh interpreter with its own wall time and peak memory measured, two more in the fork server.
+The killed and resumed runs start in the fork server (``robust_cases.run_cli_preloaded``,
+tests/cli_server.py: the same ``levdrop.cli.main`` in a process of its own, without the ~1 s of
+a fresh interpreter's imports); the reference run, the random-instant kills and the lock test
+start fresh interpreters.
 """
 
 from __future__ import annotations

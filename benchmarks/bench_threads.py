@@ -1,9 +1,11 @@
 """No cliff under load (issue 16, goal 5): MPS step throughput with 1 and 2 numba threads, on
 its own and with CPU-bound processes competing, for OpenMP's default (spinning) wait and the
-passive wait levdrop sets (``levdrop/__init__.py``).  Prints a table.
+passive wait levdrop sets (``levdrop/__init__.py``).  Prints a table; with ``--run-end`` a second
+one of whole runs (``fluid.run.run_scene``) on one thread, two, and the thread count the run
+chooses from its measured speed (``threads.AdaptiveThreads``).
 
     python benchmarks/bench_threads.py [--ratio 12] [--steps 15] [--competitors 2] [--repeats 2]
-        [--spin-counts N ...]
+        [--spin-counts N ...] [--run-end 0.012]
 
 Every configuration runs in a fresh process (libgomp reads OMP_WAIT_POLICY once, when it is
 loaded), one after the other and alternating over ``--repeats`` rounds, so that the other
@@ -49,6 +51,41 @@ wall, cpu = time.perf_counter() - t0, time.process_time() - c0
 print(json.dumps({"n": drop.n, "wall": wall, "cpu": cpu}))
 """
 
+# a whole `levdrop run` (the l = 2 drop at a/RATIO for END s, no snapshot but the last), with its
+# thread choice (``threads.AdaptiveThreads``) or a fixed count in its place
+RUN_CHILD = r"""
+import json, sys, tempfile
+import numba
+import levdrop.fluid.run as run
+from levdrop.scene import load_scene
+from levdrop.threads import AdaptiveThreads
+mode, ratio, end = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+made = []
+if mode == "adaptive":
+    def tuner(most):
+        made.append(AdaptiveThreads(most))
+        return made[-1]
+else:
+    class tuner:
+        def __init__(self, most):
+            self.counts = (most,)
+        def count(self):
+            numba.set_num_threads(int(mode))
+            return int(mode)
+        def record(self, threads, seconds_per_step):
+            pass
+run.AdaptiveThreads = tuner
+scene = load_scene("data/scenes/mps_static_drop.yaml", {
+    "numerics.mps.particle_spacing": 1.0e-3 / ratio, "numerics.end_time": end,
+    "numerics.snapshot_interval": end, "drop.initial.deformation_l2": 0.05})
+with tempfile.TemporaryDirectory() as out:
+    run.run_scene(scene, out + "/run", progress=False)
+    m = json.load(open(out + "/run/metrics.json"))
+print(json.dumps({"n": m["n_particles"], "psteps": m["particle_steps_per_second"],
+                  "switches": made[0].switches if made else 0,
+                  "final": made[0].current if made else int(mode)}))
+"""
+
 BUSY = "while True: pass"
 
 
@@ -81,6 +118,27 @@ def measure(ratio: float, steps: int, threads: int, policy: str, competitors: in
     return res
 
 
+def measure_run(ratio: float, end: float, mode: str, competitors: int) -> dict:
+    """A whole run (RUN_CHILD) with the passive wait and two numba threads allowed."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="2", OMP_WAIT_POLICY="PASSIVE")
+    busy = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(competitors)]
+    try:
+        time.sleep(0.5 if busy else 0.0)
+        out = subprocess.run(
+            [sys.executable, "-c", RUN_CHILD, mode, str(ratio), str(end)],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir),
+        )
+    finally:
+        for proc in busy:
+            proc.kill()
+            proc.wait()
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--ratio", type=float, default=12.0, help="a / particle spacing (12: N = 7 216)")
@@ -93,6 +151,12 @@ def main() -> None:
         nargs="*",
         default=[],
         help="also libgomp's spinning wait with these GOMP_SPINCOUNT values (policy spin:N)",
+    )
+    ap.add_argument(
+        "--run-end",
+        type=float,
+        default=0.0,
+        help="also whole runs of END s (e.g. 0.012) on 1, 2 and the adaptive count (threads.AdaptiveThreads)",
     )
     args = ap.parse_args()
     policies = ["", "PASSIVE"] + [f"spin:{n}" for n in args.spin_counts]
@@ -125,6 +189,29 @@ def main() -> None:
                 print(
                     f"{policy or 'default':>12} {comp:>11} {threads:>7} {r['psteps']:>10.3g} "
                     f"{1e3 * r['cpu'] / args.steps:>11.1f} {ratio2:>13} {r['psteps'] / idle2:>16.2f}"
+                )
+    if args.run_end > 0:
+        runs: dict = {}
+        for _ in range(args.repeats):
+            for comp in (0, args.competitors):
+                for mode in ("1", "2", "adaptive"):
+                    r = measure_run(args.ratio, args.run_end, mode, comp)
+                    if (mode, comp) not in runs or r["psteps"] > runs[(mode, comp)]["psteps"]:
+                        runs[(mode, comp)] = r
+        print(
+            f"\nwhole runs (levdrop run, {args.run_end * 1e3:g} ms, passive wait, best of {args.repeats}); "
+            f"load average {os.getloadavg()[0]:.1f} at the end"
+        )
+        head = ("threads", "competitors", "p-steps/s", "/ 1 thr", "/ idle 2 thr", "switches")
+        print(" ".join(f"{h:>{w}}" for h, w in zip(head, (9, 11, 10, 8, 12, 8))))
+        idle2 = runs[("2", 0)]["psteps"]
+        for comp in (0, args.competitors):
+            one = runs[("1", comp)]["psteps"]
+            for mode in ("1", "2", "adaptive"):
+                r = runs[(mode, comp)]
+                print(
+                    f"{mode:>9} {comp:>11} {r['psteps']:>10.3g} {r['psteps'] / one:>8.2f} "
+                    f"{r['psteps'] / idle2:>12.2f} {r['switches']:>8}"
                 )
 
 

@@ -85,3 +85,60 @@ def test_the_snapshot_interval_changes_no_number(tmp_path):
     for key, value in (("numerics.end_time", 3.0e-3), ("drop.radius", 1.1e-3), ("gravity", 9.81)):
         changed = load_scene(ROOT / "data" / "scenes" / "mps_static_drop.yaml", {**OVERRIDES, key: value})
         assert not same_computation(scene(), changed), key
+
+
+class _Alternating:
+    """In place of ``threads.AdaptiveThreads``: one thread and two by turns, every interval."""
+
+    def __init__(self, most):
+        self.counts, self.calls, self.used = (most,), 0, set()
+
+    def count(self):
+        import numba
+
+        n = 1 + self.calls % 2
+        self.calls += 1
+        numba.set_num_threads(n)
+        self.used.add(n)
+        return n
+
+    def record(self, threads, seconds_per_step):
+        pass
+
+
+class _One(_Alternating):
+    def count(self):
+        import numba
+
+        numba.set_num_threads(1)
+        return 1
+
+
+@pytest.mark.skipif(
+    __import__("numba").config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads to switch between"
+)
+@pytest.mark.parametrize("name", ["mps_static_drop", "coupled_smoke"])
+def test_the_thread_count_changes_no_number(name, tmp_path, monkeypatch):
+    """The run may switch numba's thread count between intervals (``threads.AdaptiveThreads``)
+    only because no number depends on it: a run on one thread and a run switching between one
+    and two threads every interval write the same series byte for byte (the MPS drop, and the
+    coupled scene, whose intervals also evaluate the DPSM fields and stresses)."""
+    import levdrop.fluid.run as run_module
+    from levdrop.coupling import run_coupled  # plain MPS when the scene lists no acoustic stress
+
+    overrides = OVERRIDES if name == "mps_static_drop" else {"numerics.end_time": 6.0e-4}
+    sc = load_scene(ROOT / "data" / "scenes" / f"{name}.yaml", overrides)
+    switching = []
+
+    def alternating(most):
+        switching.append(_Alternating(most))
+        return switching[-1]
+
+    monkeypatch.setattr(run_module, "AdaptiveThreads", _One)
+    run_coupled(sc, tmp_path / "one", progress=False)
+    monkeypatch.setattr(run_module, "AdaptiveThreads", alternating)
+    run_coupled(sc, tmp_path / "switching", progress=False)
+    assert switching[0].used == {1, 2} and switching[0].calls >= 3
+    assert (tmp_path / "one" / "timeseries.csv").read_bytes() == (
+        tmp_path / "switching" / "timeseries.csv"
+    ).read_bytes()

@@ -136,3 +136,39 @@ def test_fused_kernels_equal_the_separate_ones_bit_for_bit():
         assert np.array_equal(a, b)
     div = ops.divergence(x2, u, nb.ptr, nb.idx, re, 0.5)
     assert np.array_equal(fused[4][~surf], div[~surf]) and not fused[4][surf].any()
+
+
+@pytest.mark.skipif(
+    __import__("numba").config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads to choose between"
+)
+def test_the_thread_count_follows_the_measured_speed():
+    """``threads.AdaptiveThreads`` on synthetic interval times: it probes the other count every
+    ``probe_every`` intervals, keeps it when it was faster by more than ``margin``, and comes back
+    when the load goes away; a difference inside the margin (noise) changes nothing."""
+    import numba
+
+    from levdrop.threads import AdaptiveThreads
+
+    def run(tuner, per_step, intervals):
+        used = []
+        for _ in range(intervals):
+            n = tuner.count()
+            used.append(n)
+            tuner.record(n, per_step[n])
+        return used
+
+    try:
+        idle, loaded, noisy = {2: 0.6, 1: 1.0}, {2: 1.3, 1: 1.0}, {2: 1.0, 1: 0.97}
+        tuner = AdaptiveThreads(2, probe_every=10, probe_length=2)
+        assert run(tuner, idle, 30).count(1) == 4 and tuner.current == 2  # two probes, kept 2
+        used = run(tuner, loaded, 20)  # 30 % slower on two threads: the next probe switches
+        assert tuner.current == 1 and used[-1] == 1 and tuner.switches == 1
+        run(tuner, idle, 20)  # the load is gone: the probe on two threads switches back
+        assert tuner.current == 2 and tuner.switches == 2
+        quiet = AdaptiveThreads(2, probe_every=10, probe_length=2)
+        run(quiet, noisy, 50)
+        assert quiet.current == 2 and quiet.switches == 0
+        single = AdaptiveThreads(1)
+        assert run(single, {1: 1.0}, 30) == [1] * 30 and single.switches == 0
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)

@@ -92,3 +92,59 @@ def lapack_identity() -> str | None:
                 threads.restype = ctypes.c_int
                 return f"{config().decode()} | {core().decode()} | {int(threads())} threads"
     return None
+
+
+class AdaptiveThreads:
+    """numba's thread count for a run's coupling intervals, chosen from their measured speed.
+
+    On a machine where other processes compete for the cores, a parallel kernel waits at each
+    barrier for a thread the system has descheduled: with two CPU-bound competitors on the two
+    cores, an a/12 step on two numba threads ran at 0.77 of its speed on one
+    (benchmarks/bench_threads.py, 2026-12-18; issue 16, goal 5).  So the run measures the wall
+    time per MPS step of each interval and, every ``probe_every`` intervals, runs
+    ``probe_length`` intervals on the other count (one thread, or all of them); it keeps the
+    other count when it was faster per step by more than ``margin`` than the intervals just
+    before.  The numbers do not depend on the count: every parallel kernel of the step and of
+    the DPSM evaluation writes each particle's or point's result from one thread, with no
+    reduction across threads (tests/test_run.py runs a scene with the count switched every
+    interval and compares the series byte for byte).  With one thread allowed it does nothing.
+    """
+
+    def __init__(self, most: int, probe_every: int = 25, probe_length: int = 2, margin: float = 0.05):
+        self.counts = (most, 1) if most > 1 else (most,)
+        self.current = most
+        self.probe_every, self.probe_length, self.margin = probe_every, probe_length, margin
+        self.intervals = 0
+        self.recent: list[float] = []  # seconds per step of the last intervals on ``current``
+        self.probe: list[float] = []  # ... of the probe under way, on the other count
+        self.switches = 0
+
+    def _other(self) -> int:
+        return self.counts[1] if self.current == self.counts[0] else self.counts[0]
+
+    def count(self) -> int:
+        """The thread count for the next interval (and set it for numba)."""
+        if len(self.counts) == 1:
+            return self.current
+        probing = self.intervals >= self.probe_every and self.intervals % self.probe_every < self.probe_length
+        n = self._other() if probing else self.current
+        import numba
+
+        numba.set_num_threads(n)
+        return n
+
+    def record(self, threads: int, seconds_per_step: float) -> None:
+        """The measured interval, run on ``threads``."""
+        if len(self.counts) == 1:
+            return
+        self.intervals += 1
+        if threads == self.current:
+            self.recent = (self.recent + [seconds_per_step])[-self.probe_length :]
+            return
+        self.probe.append(seconds_per_step)
+        if len(self.probe) == self.probe_length:
+            before = sum(self.recent) / len(self.recent) if self.recent else float("inf")
+            if sum(self.probe) / len(self.probe) < (1.0 - self.margin) * before:
+                self.current, self.recent = threads, list(self.probe)
+                self.switches += 1
+            self.probe = []

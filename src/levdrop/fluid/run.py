@@ -43,6 +43,7 @@ import sys
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -52,6 +53,7 @@ from ..geometry import SurfacePoints
 from ..rundir import PARTIAL as PARTIAL  # re-exported: the partial series's name (tests)
 from ..rundir import RunDirectory, fault_point
 from ..scene import Scene, SceneError
+from ..threads import AdaptiveThreads
 from ..timing import StageTimer
 from .diagnostics import drop_diagnostics
 from .lattice import initial_particles
@@ -385,38 +387,54 @@ def _integrate(scene, params, drop, rows, rundir, provider, progress, finish_met
     steps0 = drop.steps
     limiting = {"criterion": which, "limits": lim, "substeps": n_sub, "dt": dt}
     dt_min = dt
-    while drop.t < end - 1e-12:
-        good = _GoodState(drop, len(rows))
-        try:
-            dt_here, which = _interval(scene, params, drop, held, provider, rows, end, split)
-            with split.stage("checks"):
-                _check_one_drop(drop, scene)
-        # ArithmeticError: FloatingPointError, and what a compiled kernel raises on a division
-        # by zero (ZeroDivisionError) or an overflow: a numerical breakdown stops the run cleanly
-        except (ArithmeticError, np.linalg.LinAlgError, DropBreakup, SceneError) as err:
-            # stop with the last good state saved (snapshot + series up to it), never NaN
-            good.restore(drop)
-            del rows[good.n_rows :]
-            path = rundir.snapshot(drop.steps, _snapshot(drop, held), rows)
-            rundir.stopped(
-                {"t_last_good": drop.t, "snapshot": str(path), "reason": str(err), "kind": type(err).__name__}
-            )
-            raise RunStopped(
-                f"{scene.name} stopped at t = {drop.t * 1e3:.3f} ms: {err}; the last good state "
-                f"is saved in {path} (--resume continues from it)"
-            ) from err
-        dt_min = min(dt_min, dt_here)
-        fault_point("interval")
-        if drop.t >= next_snap - 1e-12 or drop.t >= end - 1e-12:
-            # journal, snapshot, partial series (rundir); timeseries.csv appears only at the end
-            with split.stage("snapshots"):
-                rundir.snapshot(drop.steps, _snapshot(drop, held), rows)
-            next_snap += snap_every
-        now = time.perf_counter()
-        if progress and (now - last_print > (0.5 if tty else 5.0) or drop.t >= end - 1e-12):
-            with split.stage("progress"):
-                last_print = now
-                _progress(scene.name, drop, end, now - wall0, dt_here, which, rows, tty)
+    # numba's thread count per interval from the measured speed: one thread when other processes
+    # compete for the cores (``threads.AdaptiveThreads``; the numbers do not depend on it)
+    tuner = AdaptiveThreads(numba.get_num_threads())
+    try:
+        while drop.t < end - 1e-12:
+            good = _GoodState(drop, len(rows))
+            try:
+                threads_here = tuner.count()
+                t_interval, steps_before = time.perf_counter(), drop.steps
+                dt_here, which = _interval(scene, params, drop, held, provider, rows, end, split)
+                tuner.record(
+                    threads_here, (time.perf_counter() - t_interval) / max(1, drop.steps - steps_before)
+                )
+                with split.stage("checks"):
+                    _check_one_drop(drop, scene)
+            # ArithmeticError: FloatingPointError, and what a compiled kernel raises on a division
+            # by zero (ZeroDivisionError) or an overflow: a numerical breakdown stops the run cleanly
+            except (ArithmeticError, np.linalg.LinAlgError, DropBreakup, SceneError) as err:
+                # stop with the last good state saved (snapshot + series up to it), never NaN
+                good.restore(drop)
+                del rows[good.n_rows :]
+                path = rundir.snapshot(drop.steps, _snapshot(drop, held), rows)
+                rundir.stopped(
+                    {
+                        "t_last_good": drop.t,
+                        "snapshot": str(path),
+                        "reason": str(err),
+                        "kind": type(err).__name__,
+                    }
+                )
+                raise RunStopped(
+                    f"{scene.name} stopped at t = {drop.t * 1e3:.3f} ms: {err}; the last good state "
+                    f"is saved in {path} (--resume continues from it)"
+                ) from err
+            dt_min = min(dt_min, dt_here)
+            fault_point("interval")
+            if drop.t >= next_snap - 1e-12 or drop.t >= end - 1e-12:
+                # journal, snapshot, partial series (rundir); timeseries.csv appears only at the end
+                with split.stage("snapshots"):
+                    rundir.snapshot(drop.steps, _snapshot(drop, held), rows)
+                next_snap += snap_every
+            now = time.perf_counter()
+            if progress and (now - last_print > (0.5 if tty else 5.0) or drop.t >= end - 1e-12):
+                with split.stage("progress"):
+                    last_print = now
+                    _progress(scene.name, drop, end, now - wall0, dt_here, which, rows, tty)
+    finally:
+        numba.set_num_threads(tuner.counts[0])
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
     frame = pd.DataFrame(rows, columns=COLUMNS)

@@ -55,25 +55,14 @@ print(json.dumps({"n": drop.n, "wall": wall, "cpu": cpu}))
 # thread choice (``threads.AdaptiveThreads``) or a fixed count in its place
 RUN_CHILD = r"""
 import json, sys, tempfile
-import numba
 import levdrop.fluid.run as run
 from levdrop.scene import load_scene
 from levdrop.threads import AdaptiveThreads
 mode, ratio, end = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 made = []
-if mode == "adaptive":
-    def tuner(most):
-        made.append(AdaptiveThreads(most))
-        return made[-1]
-else:
-    class tuner:
-        def __init__(self, most):
-            self.counts = (most,)
-        def count(self):
-            numba.set_num_threads(int(mode))
-            return int(mode)
-        def record(self, threads, seconds_per_step):
-            pass
+def tuner(most):  # the run's own choice, or a fixed count (NUMBA_NUM_THREADS, no probe)
+    made.append(AdaptiveThreads(most) if mode == "adaptive" else AdaptiveThreads(most, probe_every=None))
+    return made[-1]
 run.AdaptiveThreads = tuner
 scene = load_scene("data/scenes/mps_static_drop.yaml", {
     "numerics.mps.particle_spacing": 1.0e-3 / ratio, "numerics.end_time": end,
@@ -82,8 +71,7 @@ with tempfile.TemporaryDirectory() as out:
     run.run_scene(scene, out + "/run", progress=False)
     m = json.load(open(out + "/run/metrics.json"))
 print(json.dumps({"n": m["n_particles"], "psteps": m["particle_steps_per_second"],
-                  "switches": made[0].switches if made else 0,
-                  "final": made[0].current if made else int(mode)}))
+                  "switches": made[0].switches, "final": made[0].current}))
 """
 
 BUSY = "while True: pass"
@@ -119,8 +107,9 @@ def measure(ratio: float, steps: int, threads: int, policy: str, competitors: in
 
 
 def measure_run(ratio: float, end: float, mode: str, competitors: int) -> dict:
-    """A whole run (RUN_CHILD) with the passive wait and two numba threads allowed."""
-    env = dict(os.environ, NUMBA_NUM_THREADS="2", OMP_WAIT_POLICY="PASSIVE")
+    """A whole run (RUN_CHILD) with the passive wait: on one thread ("1"), two ("2") or the
+    run's choice between them ("adaptive")."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="1" if mode == "1" else "2", OMP_WAIT_POLICY="PASSIVE")
     busy = [subprocess.Popen([sys.executable, "-c", BUSY]) for _ in range(competitors)]
     try:
         time.sleep(0.5 if busy else 0.0)

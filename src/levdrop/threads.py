@@ -107,11 +107,12 @@ class AdaptiveThreads:
     before.  The numbers do not depend on the count: every parallel kernel of the step and of
     the DPSM evaluation writes each particle's or point's result from one thread, with no
     reduction across threads (tests/test_run.py runs a scene with the count switched every
-    interval and compares the series byte for byte).  With one thread allowed it does nothing.
+    interval and compares the series byte for byte).  With one thread allowed, or with
+    ``probe_every=None`` (a fixed count, for benchmarks), it keeps ``most`` and does nothing.
     """
 
-    def __init__(self, most: int, probe_every: int = 25, probe_length: int = 2, margin: float = 0.05):
-        self.counts = (most, 1) if most > 1 else (most,)
+    def __init__(self, most: int, probe_every: int | None = 25, probe_length: int = 2, margin: float = 0.05):
+        self.counts = (most, 1) if most > 1 and probe_every is not None else (most,)
         self.current = most
         self.probe_every, self.probe_length, self.margin = probe_every, probe_length, margin
         self.intervals = 0

@@ -154,3 +154,31 @@ def test_no_tolerance_band_is_hard_coded_in_the_package():
     """The cross-check's acceptance tolerances come from data/reference/tolerances.yaml."""
     src = "\n".join(p.read_text() for p in PKG.rglob("*.py"))
     assert not re.search(r"^\s*TOL_\w+\s*=", src, flags=re.M)
+
+
+def _slow_tests() -> set[str]:
+    """file::function of every test marked slow (a decorator, or the module's pytestmark)."""
+    found = set()
+    for path in sorted((ROOT / "tests").glob("test_*.py")):
+        tree = ast.parse(path.read_text())
+        module_slow = any(
+            isinstance(n, ast.Assign)
+            and any(isinstance(t, ast.Name) and t.id == "pytestmark" for t in n.targets)
+            and "slow" in ast.unparse(n.value)
+            for n in tree.body
+        )
+        for node in tree.body:
+            if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
+                marks = [ast.unparse(d) for d in node.decorator_list]
+                if module_slow or any(m.endswith("mark.slow") for m in marks):
+                    found.add(f"tests/{path.name}::{node.name}")
+    return found
+
+
+def test_every_slow_test_is_run_by_the_pipeline():
+    """A test marked slow is deselected by default (pyproject.toml) and run only by the
+    pipeline's stability rule (README, "Tests"): one outside that rule would run nowhere."""
+    rule = (ROOT / "workflow" / "rules" / "stability.smk").read_text()
+    targets = set(re.findall(r"tests/test_\w+\.py(?:::\w+)?", rule))
+    outside = sorted(t for t in _slow_tests() if t not in targets and t.split("::")[0] not in targets)
+    assert _slow_tests() and not outside, outside

@@ -327,7 +327,6 @@ def test_bad_calls_are_refused(coarse_f1_solver):
 
 
 # ------------------------------------------------------------------------------ heavier
-@pytest.mark.slow
 def test_compressed_matches_direct_at_default_resolution():
     """Acceptance 4 at the article's source counts (3888 wall + 288 drop sources)."""
     drop = sphere_surface(SCENE.drop.centre, SCENE.drop.radius, SCENE.numerics.dpsm.drop_surface_points)

@@ -87,7 +87,6 @@ def test_alpha_reverses_with_phase_and_vanishes_at_zero_phase():
     assert abs(zero / plus) < 0.01
 
 
-@pytest.mark.slow
 def test_article_drop_offset_misses_the_torque():
     """The article's r_s = a/12 behind 288 points: the torque is far off (measured 0.65x at
     the default walls; results/acoustic_checks.csv); this is why the default offset is

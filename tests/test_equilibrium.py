@@ -170,7 +170,6 @@ def test_small_deformation_limit_is_the_linear_theory(scene):
     assert math.log2(dz[0] / dz[1]) == pytest.approx(1.0, abs=0.2)
 
 
-@pytest.mark.slow
 def test_fixed_height_at_z_eq_is_the_free_equilibrium(article, scene):
     """Holding the centroid at z_eq with the effective gravity F_z/(rho V) = g gives the same shape."""
     r = solve_equilibrium(
@@ -213,7 +212,6 @@ def test_cli_bad_input_is_one_line_exit_2(tmp_path):
     assert not out.exists()
 
 
-@pytest.mark.slow
 def test_cli_writes_the_equilibrium(tmp_path):
     out = tmp_path / "eq.json"
     proc = subprocess.run(

@@ -84,7 +84,6 @@ def test_article_loss_factors():
     assert phys["f1"]["Q"] == pytest.approx(1.0 / (2.0 * phys["f1"]["total"]))
 
 
-@pytest.mark.slow
 def test_reverberation_falls_with_the_loss():
     """a = 1.2 mm, 1 mm below the node (issue 11): the drive is normalised to the empty-box mode, so the
     field at the drop is the same for every eta (to O((eta k L)^2)), while the DPSM P_rad's excess over

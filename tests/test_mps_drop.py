@@ -92,7 +92,6 @@ def test_solid_rotation_conserves_angular_momentum(tmp_path_factory):
     assert abs(f["H"] - 1).max() < 0.01  # stays a drop (rotational Bond number ~1e-4)
 
 
-@pytest.mark.slow
 def test_standard_viscosity_loses_the_spin(tmp_path_factory):
     """The article's operator (MPS Laplacian) brakes a freely spinning drop (STUDY 7)."""
     metrics, f, _ = run(tmp_path_factory, "mps_solid_rotation", viscosity_operator="standard")
@@ -152,7 +151,6 @@ def _oscillation_table(tmp_path_factory, ns, **mps):
     return oscillation_table(runs, {"density": RHO, "surface_tension": SIGMA, "kinematic_viscosity": NU})
 
 
-@pytest.mark.slow
 def test_l2_oscillation_converges_to_the_exact_viscous_mode(tmp_path_factory):
     """Acceptance 2 against the exact linear viscous l = 2 mode (validation.viscous_mode.viscous_drop_mode;
     at Oh = 0.089 its decay time is 21 % longer than Lamb's a^2/(5 nu), its period 1.1 %

@@ -4,7 +4,7 @@ curvature, explicit forces, pressure Poisson solve, correction) at N ~ 1 000, 7 
 middle size to the largest against N log N.  A static-drop state slightly deformed
 (eps = 0.05) so the pressure solve has real work.  Prints a table.
 
-    python benchmarks/bench_mps.py [--steps 20] [--repeats 3] [--threads N]
+    python benchmarks/bench_mps.py [--steps 20] [--repeats 3] [--warmup 25] [--threads N]
         [--threading-layer omp|workqueue] [--lattice ring_shells] [--sizes 6 12 19]
         [--reference]
 
@@ -47,6 +47,7 @@ def main() -> None:
         help="initial lattice (default: the scenes' default)",
     )
     ap.add_argument("--sizes", type=int, nargs="+", default=[6, 12, 19], help="a/l0 values")
+    ap.add_argument("--warmup", type=int, default=25, help="steps before the timed blocks")
     ap.add_argument("--reference", action="store_true", help="fresh neighbour search + Jacobi PPE")
     args = ap.parse_args()
     if args.threads:
@@ -82,7 +83,10 @@ def main() -> None:
         x, u = initial_particles((0, 0, 0), a, l0, lattice=args.lattice, deformation_l2=0.05)
         drop = MPSDrop(p, x, u)
         dt = 0.5 * min(stability_limits(p, 0.0).values())
-        for _ in range(3):  # compile, warm the pressure guess
+        # compile, and let the start-up transient pass: the PPE's warm start needs ~20 steps to
+        # reach its steady iteration count (33 -> 13 at a/12), and blocks timed before that
+        # would be compared at different CG iteration counts
+        for _ in range(args.warmup):
             drop.step(dt)
         best = None
         search, pc = drop.neighbour_search, drop.preconditioner

@@ -2,7 +2,8 @@
 
 * ``neighbour_list`` and the Verlet ``NeighbourSearch`` against a brute-force O(N^2)
   distance matrix (exact set, rows sorted), on random clouds, lattices and degenerate
-  layouts; permutation covariance and repeatability (determinism);
+  layouts; permutation covariance and repeatability (determinism); the kept surface pairs
+  (``SurfaceNeighbourSearch``) against a fresh search of the surface;
 * ``ppe_matrix`` against a dense matrix assembled from the brute-force pairs;
 * the preconditioned CG solve of the PPE against a direct sparse solve, within the
   bound that its stopping rule guarantees; the two-level preconditioner symmetric
@@ -26,7 +27,7 @@ from scipy.sparse.linalg import spsolve
 from levdrop.fluid import operators as ops
 from levdrop.fluid.curvature import _solve_small
 from levdrop.fluid.lattice import initial_particles
-from levdrop.fluid.neighbours import NeighbourSearch, neighbour_list
+from levdrop.fluid.neighbours import NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from levdrop.fluid.parameters import MPSParameters, stability_limits
 from levdrop.fluid.ppe import PPEPreconditioner, cell_aggregates, galerkin_coarse, ppe_preconditioners
 from levdrop.fluid.step import MPSDrop
@@ -117,6 +118,31 @@ def test_verlet_search_equals_fresh_search():
     assert search.fresh_searches == before
     with pytest.raises(ValueError):
         NeighbourSearch(skin=-0.1)
+
+
+def test_surface_pairs_equal_a_fresh_search_of_the_surface():
+    # SurfaceNeighbourSearch against neighbour_list of the surface particles, which the brute force
+    # above checks: the same pairs in the same order, while the kept list is valid, after a jump
+    # beyond its skin, and when a surface particle is not among the candidates it was built for
+    rng = np.random.default_rng(11)
+    l0 = A / 6
+    window = 2.5 * l0
+    x, _ = initial_particles((0, 0, 0), A, l0, lattice="spherical_shells")
+    radius = np.linalg.norm(x, axis=1)
+    search = SurfaceNeighbourSearch(skin=0.2)
+    for k in range(10):
+        x = x + (0.3 if k == 4 else 0.01) * l0 * rng.standard_normal(x.shape)
+        # a surface set that changes from call to call, and on call 7 takes particles from
+        # deeper inside than the candidates of the list in use
+        depth = 1.5 * l0 if k != 7 else 3.5 * l0
+        surface = np.flatnonzero(radius > radius.max() - depth - 0.1 * l0 * rng.random(len(x)))
+        candidates = radius > radius.max() - 2.0 * l0
+        got, ref = search(x, surface, candidates, window), neighbour_list(x[surface], window)
+        assert np.array_equal(got.ptr, ref.ptr) and np.array_equal(got.idx, ref.idx), k
+    # built at the start, after the jump of call 4 and for call 7's deeper surface; kept otherwise
+    assert search.fresh_searches == 3
+    with pytest.raises(ValueError):
+        SurfaceNeighbourSearch(skin=-1.0)
 
 
 def _drop_state(n_over=6, steps=3, lattice="spherical_shells"):

@@ -175,6 +175,33 @@ def test_curvature_of_a_sphere(n):
     assert 0 < 1 - vol / (4 / 3 * math.pi * A**3) < 0.75 * (l0 / A) ** 2
 
 
+def test_compiled_area_elements_and_normals_equal_their_numpy_statements():
+    # the compiled loops claim the numpy statements' arithmetic bit for bit (``surface_mesh``,
+    # ``surface``): compare with those statements on a star-shaped cloud and random vectors
+    from levdrop.fluid.surface import outward_normals
+    from levdrop.fluid.surface_mesh import star_triangulation
+
+    rng = np.random.default_rng(4)
+    v = rng.standard_normal((900, 3))
+    pts = A * (1 + 0.05 * rng.random((900, 1))) * v / np.linalg.norm(v, axis=1, keepdims=True)
+    centre = pts.mean(axis=0)
+    tri = star_triangulation(pts, centre)
+    p = pts - centre
+    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    ref_volume = float(np.abs(np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0).sum())
+    ref_areas = np.zeros(len(pts))
+    for k in range(3):
+        ref_areas += np.bincount(tri[:, k], weights=area / 3.0, minlength=len(pts))
+    areas, volume = vertex_areas_and_volume(pts, centre, tri)
+    assert np.array_equal(areas, ref_areas) and volume == ref_volume
+    dvec = rng.standard_normal((500, 3)) * 1e6
+    dvec[7] = 0.0  # no direction: a zero normal
+    nrm = np.linalg.norm(dvec, axis=1, keepdims=True)
+    ref = -np.divide(dvec, nrm, out=np.zeros_like(dvec), where=nrm > 0)
+    assert np.array_equal(outward_normals(dvec), ref)
+
+
 def spheroid_mean_curvature(p, b, c):
     """k1 + k2 = div(grad F / |grad F|) of F = rho^2/b^2 + z^2/c^2 - 1 at points p on it."""
     rho2 = p[:, 0] ** 2 + p[:, 1] ** 2

@@ -49,7 +49,8 @@ _SET_LOCAL_THREADS = _openblas_local_threads()
 def serial_blas():
     """Run numpy's BLAS and LAPACK on the calling thread only, inside the block.
 
-    The PPE: scipy's CG calls np.dot and np.linalg.norm on vectors of the PPE size; OpenBLAS
+    The PPE (when it was solved by scipy's CG; now ``fluid.ppe.pcg``, which calls no BLAS):
+    scipy's CG calls np.dot and np.linalg.norm on vectors of the PPE size; OpenBLAS
     splits a dot product over its threads above 10 000 elements (interface/dot.c), i.e.
     from N ~ 15 000 particles on.  A dot product of 30 000 numbers takes ~10 us; waking
     threads costs more than that, and on a machine loaded by other jobs a parallel

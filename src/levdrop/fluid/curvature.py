@@ -31,11 +31,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .neighbours import neighbour_list
+from .neighbours import NeighbourList, neighbour_list
 from .registry import Registry
 
 # the mean-curvature forms by name (scene key numerics.mps.curvature_form):
-# (xs, normals, spacing, radius_ratio) -> (kappa, normals, surface points), as ``surface_curvature``
+# (xs, normals, spacing, radius_ratio, neighbours=None) -> (kappa, normals, surface points), as
+# ``surface_curvature``
 curvature_forms: Registry = Registry("numerics.mps.curvature_form")
 
 
@@ -343,17 +344,20 @@ def surface_curvature(
     quartic: bool = True,
     offset: float | None = None,
     kernel_form: bool = True,
+    neighbours: NeighbourList | None = None,
 ):
     """kappa (Ns,), refined outward normals (Ns, 3), surface points (Ns, 3) of the surface particles xs.
 
     ``radius_ratio``: fit window radius over l0.  ``offset``: distance from a particle
     centre to the fluid surface (default l0/2).  Particles whose window holds too
-    few surface neighbours for the fit get the median curvature of the others.
+    few surface neighbours for the fit get the median curvature of the others.  ``neighbours``:
+    the pairs of xs closer than the window radius if the caller has them (exactly
+    ``neighbour_list(xs, radius)``, e.g. from ``neighbours.SurfaceNeighbourSearch``).
     """
     xs = np.ascontiguousarray(xs, dtype=np.float64)
     h = 0.5 * spacing if offset is None else float(offset)
     radius = radius_ratio * spacing
-    nb = neighbour_list(xs, radius)
+    nb = neighbour_list(xs, radius) if neighbours is None else neighbours
     normals = np.ascontiguousarray(normals, dtype=np.float64)
     kappa, nrm, off = _curvature(xs, normals, nb.ptr, nb.idx, radius, h, quartic, spacing, kernel_form)
     bad = ~np.isfinite(kappa)
@@ -367,16 +371,20 @@ def surface_curvature(
 
 
 @curvature_forms.register("kernel")
-def kernel_curvature(xs, normals, spacing: float, radius_ratio: float):
+def kernel_curvature(xs, normals, spacing: float, radius_ratio: float, neighbours=None):
     """Mean curvature in the Laplacian (kernel) form, kappa = -4 sum w zeta / sum w rho^2 with
     the fit's smooth parts and the fourth-order correction (``_kernel_mean_curvature``,
     ``_fourth_order_correction``): a positive response at every wavelength, so short
     surface ripples decay (paper/mps.md)."""
-    return surface_curvature(xs, normals, spacing, radius_ratio=radius_ratio, kernel_form=True)
+    return surface_curvature(
+        xs, normals, spacing, radius_ratio=radius_ratio, kernel_form=True, neighbours=neighbours
+    )
 
 
 @curvature_forms.register("fit")
-def fit_curvature(xs, normals, spacing: float, radius_ratio: float):
+def fit_curvature(xs, normals, spacing: float, radius_ratio: float, neighbours=None):
     """The least-squares height fit's own curvature, -(A + C) (the article's "curvature of a
     fitted surface"): a Savitzky-Golay-type filter that amplifies some short ripples."""
-    return surface_curvature(xs, normals, spacing, radius_ratio=radius_ratio, kernel_form=False)
+    return surface_curvature(
+        xs, normals, spacing, radius_ratio=radius_ratio, kernel_form=False, neighbours=neighbours
+    )

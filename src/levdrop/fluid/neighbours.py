@@ -232,9 +232,10 @@ def _filter_sums(x, ptr, idx, r2, re):
                 wtmp[k] = w
                 k += 1
                 s += w
-                v0 += w * dx / rr
-                v1 += w * dy / rr
-                v2 += w * dz / rr
+                wr = w / rr  # one division for the three components
+                v0 += wr * dx
+                v1 += wr * dy
+                v2 += wr * dz
                 q2 += w * rr
         cnt[i] = k - ptr[i]
         d[i] = s
@@ -251,9 +252,35 @@ def _compact(ptr, tmp, optr, oidx):
     the neighbour indices, or a per-pair value (the weights of ``_filter_sums``)."""
     n = optr.shape[0] - 1
     for i in prange(n):
-        a = ptr[i]
-        for k in range(optr[i + 1] - optr[i]):
-            oidx[optr[i] + k] = tmp[a + k]
+        # unsigned subscripts (``operators``: no wrap-around guard in the loop), 4x faster
+        a = np.uintp(ptr[i])
+        b = np.uintp(optr[i])
+        for k in range(np.uintp(optr[i + 1]) - b):
+            oidx[b + k] = tmp[a + k]
+
+
+@njit(cache=True)
+def _largest_relative_displacement(x, x0):
+    """max_i |dx_i - <dx>|, dx = x - x0 (``NeighbourSearch``'s test; it decides only when to
+    search afresh, never what the list holds)."""
+    n = x.shape[0]
+    m0 = 0.0
+    m1 = 0.0
+    m2 = 0.0
+    for i in range(n):
+        m0 += x[i, 0] - x0[i, 0]
+        m1 += x[i, 1] - x0[i, 1]
+        m2 += x[i, 2] - x0[i, 2]
+    m0 /= n
+    m1 /= n
+    m2 /= n
+    most = 0.0
+    for i in range(n):
+        d0 = x[i, 0] - x0[i, 0] - m0
+        d1 = x[i, 1] - x0[i, 1] - m1
+        d2 = x[i, 2] - x0[i, 2] - m2
+        most = max(most, d0 * d0 + d1 * d1 + d2 * d2)
+    return np.sqrt(most)
 
 
 class NeighbourSearch:
@@ -277,9 +304,7 @@ class NeighbourSearch:
         """True while the kept list holds every pair closer than ``radius`` at ``x``."""
         if self._list is None or self._x0.shape != x.shape:
             return False
-        disp = x - self._x0
-        disp -= disp.mean(axis=0)
-        move = 2.0 * float(np.sqrt(np.max(np.einsum("ij,ij->i", disp, disp)))) if len(x) else 0.0
+        move = 2.0 * _largest_relative_displacement(x, self._x0) if len(x) else 0.0
         # pairs now closer than radius were closer than radius + move at the fresh
         # search; 1e-9 keeps round-off in these distances on the safe side
         return radius + move < self._list.radius * (1.0 - 1e-9)
@@ -337,3 +362,96 @@ class NeighbourSearch:
         from .operators import kernel_sums, pair_weights
 
         return (nb, *kernel_sums(x, nb.ptr, nb.idx, radius), pair_weights(x, nb.ptr, nb.idx, radius))
+
+
+@njit(cache=True, parallel=True)
+def _surface_rows(x, sidx, row_of, cptr, cidx, cpart, pos, r2, base, tmp):
+    """For each surface particle s (particle sidx[s], row row_of[sidx[s]] of the candidate list
+    (cptr, cidx), whose entries are candidate numbers, cpart their particles): the surface numbers
+    pos[j] of its surface neighbours closer than sqrt(r2), in the row's order, written from
+    base[s] on; returns the counts."""
+    ns = sidx.shape[0]
+    cnt = np.empty(ns, np.int64)
+    for s in prange(ns):
+        i = np.uintp(sidx[s])
+        c = np.uintp(row_of[i])
+        k = np.uintp(base[s])
+        for q in range(np.uintp(cptr[c]), np.uintp(cptr[c + 1])):
+            j = np.uintp(cpart[np.uintp(cidx[q])])
+            t = pos[j]
+            if t < 0:
+                continue
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2]
+            if dx * dx + dy * dy + dz * dz < r2:
+                tmp[k] = t
+                k += np.uintp(1)
+        cnt[s] = k - np.uintp(base[s])
+    return cnt
+
+
+class SurfaceNeighbourSearch:
+    """The pairs of surface particles closer than r (the curvature's fit window, 2.5 l0), exactly
+    ``neighbour_list(x[surface_index], r)``, from a Verlet list kept over candidate particles.
+
+    A fresh cell-list search over the ~1 700 surface particles at a/12 took ~0.8 ms of a 14 ms
+    step, every step (the surface set is new each step).  Here a list at r (1 + skin) is kept over
+    candidates, the particles that might be surface soon (the caller's mask: the surface and
+    those with a number density below SURFACE_CANDIDATE d0, ``step``), and each call keeps the
+    pairs of surface particles closer than r: a pass over the surface rows (~0.1 ms).  It is
+    valid while every surface particle is a candidate and no pair has approached by more than
+    the skin (the bound of ``NeighbourSearch``); otherwise the candidates are taken afresh.  The
+    rows come out in increasing surface number, as the fresh search's (the candidates, the
+    surface numbers and the particles are in the same order), and the distances are the same
+    floating-point differences, so the list, and every sum over it, is the fresh search's bit for
+    bit: nothing of it has to be carried by a snapshot.  ``fresh_searches`` counts the builds.
+    """
+
+    def __init__(self, skin: float = 0.2):
+        if not skin >= 0.0:
+            raise ValueError(f"skin must be >= 0 (got {skin!r})")
+        self.skin = float(skin)
+        self.fresh_searches = 0
+        self._candidates = None  # the candidates' particle numbers (C,), sorted
+        self._row_of = None  # each particle's row of the kept list, -1 if not a candidate (N,)
+        self._x0 = None
+        self._list = None
+
+    def _valid_for(self, x, surface_index, radius) -> bool:
+        if self._list is None or self._row_of.shape[0] != x.shape[0]:
+            return False
+        if np.any(self._row_of[surface_index] < 0):
+            return False
+        move = 2.0 * _largest_relative_displacement(x[self._candidates], self._x0)
+        return radius + move < self._list.radius * (1.0 - 1e-9)
+
+    def __call__(self, x, surface_index, candidates, radius: float) -> NeighbourList:
+        """``x`` all positions (N, 3); ``surface_index`` the surface particles (sorted);
+        ``candidates`` (N,) bool, used only when a fresh list is due (must include the surface)."""
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        sidx = np.ascontiguousarray(surface_index, dtype=np.int64)
+        if not self._valid_for(x, sidx, radius):
+            self.fresh_searches += 1
+            mask = np.asarray(candidates, bool).copy()
+            mask[sidx] = True
+            self._candidates = np.flatnonzero(mask)
+            self._row_of = np.full(x.shape[0], -1, np.int64)
+            self._row_of[self._candidates] = np.arange(len(self._candidates))
+            self._x0 = x[self._candidates]
+            self._list = neighbour_list(self._x0, radius * (1.0 + self.skin))
+        big = self._list
+        pos = np.full(x.shape[0], -1, np.int64)
+        pos[sidx] = np.arange(len(sidx))
+        rows = self._row_of[sidx]
+        base = np.zeros(len(sidx) + 1, np.int64)
+        np.cumsum(big.ptr[rows + 1] - big.ptr[rows], out=base[1:])
+        tmp = np.empty(base[-1], np.int32)
+        cnt = _surface_rows(
+            x, sidx, self._row_of, big.ptr, big.idx, self._candidates, pos, radius * radius, base, tmp
+        )
+        ptr = np.zeros(len(sidx) + 1, np.int64)
+        np.cumsum(cnt, out=ptr[1:])
+        idx = np.empty(ptr[-1], np.int32)
+        _compact(base, tmp, ptr, idx)
+        return NeighbourList(ptr, idx, radius)

@@ -86,9 +86,10 @@ def kernel_sums(x, ptr, idx, re):
             r = np.sqrt(r2)
             w = weight(r, re)
             s += w
-            v0 += w * dx / r2
-            v1 += w * dy / r2
-            v2 += w * dz / r2
+            wr = w / r2  # one division for the three components (as ``neighbours._filter_sums``)
+            v0 += wr * dx
+            v1 += wr * dy
+            v2 += wr * dz
             q += w * r2
         d[i] = s
         dvec[i, 0] = v0

@@ -7,7 +7,7 @@ like N^(1/3) (measured: 16, 46, 73 at N = 900, 7 200, 28 600).  The smooth error
 components that cause it are removed by a coarse correction on aggregates: cubes of
 side ``aggregate_size`` (4 l0, ~60 particles each) of the interior particles, with
 the piecewise-constant prolongation P (one nonzero per row) and the Galerkin coarse
-matrix A_c = P^T A P, factorised once (scipy's SuperLU).  The preconditioner
+matrix A_c = P^T A P, inverted once (``CoarseSpace``).  The preconditioner
 
     M^-1 = D^-1 + P A_c^-1 P^T          (additive two-level; Nicolaides 1987,
                                          Toselli & Widlund 2005, ch. 3)
@@ -23,7 +23,8 @@ after 10 steps.  The coarse space is rebuilt every ``refresh_steps`` solves, whe
 iteration count has grown by ``refresh_growth`` over its value right after the last
 build, or when the particle count changes.  Below ``min_rows`` interior particles
 (2 000, ~a/8) the coarse correction does not pay and plain Jacobi is used.  Everything
-is deterministic (cell numbering, serial assembly, SuperLU with a fixed ordering).
+is deterministic (cell numbering, serial assembly, SuperLU with a fixed ordering, the
+compiled CG's sums in a fixed order: ``pcg``).
 
 Considered and not used (measured per solve at N = 7 200, 28 600, one core): a pyamg
 smoothed-aggregation V-cycle as CG preconditioner takes 7-10 iterations, but one
@@ -35,15 +36,22 @@ save.  Jacobi + coarse: ~8 / ~30 ms.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 from numba import njit, prange
 from scipy.sparse.linalg import LinearOperator, splu
 
+from ..threads import serial_blas
 from .registry import Registry
 
+# the largest aggregate count whose coarse inverse is kept dense (``CoarseSpace``; 32 MB)
+COARSE_MAX = 2000
+
 # the PPE preconditioners by name (scene key numerics.mps.ppe_preconditioner): a factory
-# (particle spacing) -> an object with operator(A, particles, x) -> M^-1 and record(iterations)
+# (particle spacing) -> an object with arrays(A, particles, x) -> M^-1 (``PreconditionerArrays``)
+# and record(iterations)
 ppe_preconditioners: Registry = Registry("numerics.mps.ppe_preconditioner")
 
 
@@ -136,41 +144,38 @@ def galerkin_coarse(indptr, indices, data, agg, mc):
     return cptr, cols, vals
 
 
-@njit(cache=True)
-def _jacobi_and_restrict(r, dinv, agg, mc):
-    z = np.empty_like(r)
-    rc = np.zeros(mc)
-    for i in range(r.shape[0]):
-        z[i] = dinv[i] * r[i]
-        if agg[i] >= 0:
-            rc[agg[i]] += r[i]
-    return z, rc
-
-
-@njit(cache=True)
-def _prolong_add(z, yc, agg):
-    for i in range(z.shape[0]):
-        if agg[i] >= 0:
-            z[i] += yc[agg[i]]
-    return z
-
-
 @njit(cache=True, parallel=True)
 def _matvec(indptr, indices, data, v, out):
-    """out = A v for CSR A, rows in parallel (each row's sum in its own order: deterministic)."""
+    """out = A v for CSR A, rows in parallel (each row's sum in its own order: deterministic).
+    Unsigned subscripts as in ``operators`` (no wrap-around guard in the inner loop): at a/12
+    (5 556 rows, 192 000 nonzeros) 110 us on one thread against 250 us with signed ones and
+    135 us for scipy's CSR product, 78 us on two threads (``benchmarks/bench_mps.py``)."""
     for r in prange(indptr.shape[0] - 1):
         s = 0.0
-        for e in range(indptr[r], indptr[r + 1]):
-            s += data[e] * v[indices[e]]
+        for e in range(np.uintp(indptr[r]), np.uintp(indptr[r + 1])):
+            s += data[e] * v[np.uintp(indices[e])]
         out[r] = s
 
 
 @njit(cache=True)
 def _dot(a, b):
-    s = 0.0
-    for i in range(a.shape[0]):
-        s += a[i] * b[i]
-    return s
+    """sum a_i b_i in four interleaved partial sums, added in a fixed order: a serial sum is one
+    chain of dependent additions (the compiler may not reorder it); four chains run ~3x
+    faster, and the order depends on the length only, not on the thread count."""
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    m = a.shape[0]
+    n4 = m - m % 4
+    for i in range(0, n4, 4):
+        s0 += a[i] * b[i]
+        s1 += a[i + 1] * b[i + 1]
+        s2 += a[i + 2] * b[i + 2]
+        s3 += a[i + 3] * b[i + 3]
+    for i in range(n4, m):
+        s0 += a[i] * b[i]
+    return (s0 + s1) + (s2 + s3)
 
 
 @njit(cache=True)
@@ -186,13 +191,58 @@ def _precondition(r, dinv, agg, cinv, z, rc, yc):
     for i in range(m):
         if agg[i] >= 0:
             rc[agg[i]] += r[i]
-    for a in range(mc):
-        s = 0.0
-        for b in range(mc):
-            s += cinv[a, b] * rc[b]
-        yc[a] = s
+    _coarse_solve(cinv, rc, yc)
     for i in range(m):
         z[i] = dinv[i] * r[i] + (yc[agg[i]] if agg[i] >= 0 else 0.0)
+
+
+# the aggregate count from which the dense coarse product runs on all threads (``_coarse_solve``)
+COARSE_PARALLEL = 256
+
+
+@njit(cache=True)
+def _coarse_solve(cinv, rc, yc):
+    """yc = A_c^-1 rc with the dense inverse.  Serial below COARSE_PARALLEL aggregates: a parallel
+    block costs ~20 us to wake the second thread (passive wait, ``levdrop/__init__``), more than
+    the product at a/12 (mc = 144: 17 us serial, 25 us on two threads); each row's sum is serial
+    either way, so the numbers do not depend on it.  At a/19 (mc ~ 450) the parallel rows cut
+    the PPE stage from 16.6 to 15.8 ms a step."""
+    if cinv.shape[0] >= COARSE_PARALLEL:
+        _coarse_rows_parallel(cinv, rc, yc)
+        return
+    for a in range(cinv.shape[0]):
+        yc[a] = _coarse_row(cinv, rc, a)
+
+
+@njit(cache=True, parallel=True)
+def _coarse_rows_parallel(cinv, rc, yc):
+    for a in prange(cinv.shape[0]):
+        yc[a] = _coarse_row(cinv, rc, a)
+
+
+@njit(cache=True, inline="always")
+def _coarse_row(cinv, rc, a):
+    s = 0.0
+    for b in range(cinv.shape[1]):
+        s += cinv[a, b] * rc[b]
+    return s
+
+
+def preconditioner_operator(arrays: "PreconditionerArrays") -> LinearOperator:
+    """M^-1 of ``arrays`` as a scipy LinearOperator: what ``pcg`` applies each iteration."""
+    m = arrays.inverse_diagonal.shape[0]
+    return LinearOperator((m, m), matvec=lambda r: apply_preconditioner(arrays, r), dtype=np.float64)
+
+
+def apply_preconditioner(arrays: "PreconditionerArrays", r: np.ndarray) -> np.ndarray:
+    """M^-1 r (what ``pcg`` applies each iteration), for a test or a scipy LinearOperator."""
+    r = np.ascontiguousarray(r, dtype=np.float64).reshape(-1)
+    z = np.empty_like(r)
+    mc = arrays.coarse_inverse.shape[0]
+    _precondition(
+        r, arrays.inverse_diagonal, arrays.aggregate, arrays.coarse_inverse, z, np.empty(mc), np.empty(mc)
+    )
+    return z
 
 
 @njit(cache=True)
@@ -202,10 +252,11 @@ def pcg(indptr, indices, data, b, x0, dinv, agg, cinv, rtol, maxiter):
     the iterations.  M^-1 = D^-1 (+ P cinv P^T with a dense coarse inverse cinv, empty for plain
     Jacobi).  The matrix-vector product runs its rows in parallel, the dot products serially
     (deterministic whatever the thread count).  Returns (x, iterations or -1 if maxiter was
-    reached, |b - A x| / |b|).  Used for the small surface system of the semi-implicit surface
-    tension (``capillary``); the PPE keeps scipy's ``cg``: measured at N = 7 216 (one thread),
-    scipy's CSR product is 1.7x faster than this loop (0.58 against 1.0 ms under load), which
-    outweighs its Python overhead (a whole solve 7.9 ms against 11.4 ms here)."""
+    reached, |b - A x| / |b|).  It solves the PPE (``step.MPSDrop.solve_ppe_system``) and the
+    small surface system of the semi-implicit surface tension (``capillary``).  At a/12 (N =
+    7 216, 12.7 iterations per step) a PPE solve took 3.6 ms with scipy's ``cg``, serial and
+    with Python between the iterations, against ~1.6 ms here on two threads
+    (``benchmarks/bench_mps.py``, paper/mps.md section 6)."""
     m = b.shape[0]
     x = x0.copy()
     r = np.empty(m)
@@ -248,23 +299,68 @@ def pcg(indptr, indices, data, b, x0, dinv, agg, cinv, rtol, maxiter):
     return x, its, np.sqrt(_dot(q, q)) / bnorm
 
 
+@dataclass(frozen=True)
+class PreconditionerArrays:
+    """M^-1 = D^-1 + P A_c^-1 P^T as the arrays ``pcg`` applies: the inverse diagonal of A, the
+    aggregate of each row (-1: no coarse part) and the dense inverse of A_c (0 x 0: plain Jacobi)."""
+
+    inverse_diagonal: np.ndarray
+    aggregate: np.ndarray
+    coarse_inverse: np.ndarray
+
+    @classmethod
+    def jacobi(cls, A: sp.csr_matrix) -> "PreconditionerArrays":
+        return cls(_inverse_diagonal(A), np.full(A.shape[0], -1, np.int64), np.zeros((0, 0)))
+
+
+def _inverse_diagonal(A: sp.csr_matrix) -> np.ndarray:
+    return _inverse_diagonal_rows(A.indptr, A.indices, A.data)
+
+
+@njit(cache=True)
+def _inverse_diagonal_rows(indptr, indices, data):
+    """1 / A_rr of a CSR matrix; ``operators.ppe_matrix`` stores each row's diagonal first, so the
+    search along the row stops at its first entry there."""
+    m = indptr.shape[0] - 1
+    out = np.empty(m)
+    for r in range(m):
+        diagonal = 0.0
+        for e in range(indptr[r], indptr[r + 1]):
+            if indices[e] == r:
+                diagonal = data[e]
+                break
+        out[r] = 1.0 / diagonal
+    return out
+
+
 class CoarseSpace:
-    """Aggregates (by particle) and the factorised Galerkin matrix of one build."""
+    """Aggregates (by particle) and the inverse of the Galerkin matrix of one build.
+
+    The inverse is dense: ``pcg`` applies it as one matrix-vector product of the aggregate
+    count mc (~110 at a/12, ~450 at a/19: 0.01-0.2 M multiply-adds against the PPE matrix's
+    0.2-0.8 M nonzeros).  It is A_c^-1 from SuperLU's factors (minimum-degree ordering of
+    A^T + A, deterministic), symmetrised so that M^-1 is symmetric to the last bit (CG's
+    requirement; the two halves differ by round-off only).  The aggregates grow beyond
+    ``size`` when mc would exceed COARSE_MAX, so the dense inverse stays below 32 MB."""
 
     def __init__(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray, n_particles: int, size: float):
-        agg, mc = cell_aggregates(x, particles.astype(np.int64), float(size))
+        rows = particles.astype(np.int64)
+        agg, mc = cell_aggregates(x, rows, float(size))
+        if mc > COARSE_MAX:  # the cube count scales as size^-3
+            agg, mc = cell_aggregates(x, rows, float(size) * (mc / COARSE_MAX) ** (1.0 / 3.0) * 1.05)
         cptr, cols, vals = galerkin_coarse(A.indptr, A.indices, A.data, agg, mc)
         ac = sp.csr_matrix((vals, cols, cptr), shape=(mc, mc)).tocsc()
-        # SuperLU with the minimum-degree ordering of A^T + A (A_c is symmetric); deterministic
-        self.lu = splu(ac, permc_spec="MMD_AT_PLUS_A")
+        with serial_blas():  # the same bits whatever OpenBLAS's thread count
+            inverse = splu(ac, permc_spec="MMD_AT_PLUS_A").solve(np.eye(mc))
+        self.inverse = np.ascontiguousarray(0.5 * (inverse + inverse.T))
         self.count = mc
         self.of_particle = np.full(n_particles, -1, np.int64)
         self.of_particle[particles] = agg
 
 
 class PPEPreconditioner:
-    """``operator(A, particles, x)`` -> the SPD preconditioner M^-1 = D^-1 + P A_c^-1 P^T as a
-    scipy LinearOperator; ``record(iterations)`` after each solve (drives the rebuilds).
+    """``arrays(A, particles, x)`` -> the SPD preconditioner M^-1 = D^-1 + P A_c^-1 P^T as the
+    arrays ``pcg`` applies; ``record(iterations)`` after each solve (drives the rebuilds).
     Registered as the ppe_preconditioner ``two_level``."""
 
     def __init__(
@@ -291,17 +387,13 @@ class PPEPreconditioner:
         self._rebuild = True
         self._used = False
 
-    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> LinearOperator:
-        """``particles``: the particle of each row of A; ``x`` all positions (N, 3)."""
+    def arrays(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> PreconditionerArrays:
+        """M^-1 for the PPE matrix A as ``pcg``'s arrays; ``particles``: the particle of each row
+        of A; ``x`` all positions (N, 3).  Builds the coarse space when it is due."""
         n = x.shape[0]
-        first = A.indptr[:-1]
-        if A.nnz and np.array_equal(A.indices[np.minimum(first, A.nnz - 1)], np.arange(A.shape[0])):
-            dinv = 1.0 / A.data[first]  # ppe_matrix's layout: each row's diagonal first
-        else:
-            dinv = 1.0 / A.diagonal()
         self._used = A.shape[0] >= self.min_rows
         if not self._used:
-            return LinearOperator(A.shape, matvec=lambda r: dinv * np.ravel(r), dtype=np.float64)
+            return PreconditionerArrays.jacobi(A)
         if self._rebuild or self.coarse is None or self.coarse.of_particle.shape[0] != n:
             self.coarse = CoarseSpace(A, particles, x, n, self.aggregate_size)
             self.builds += 1
@@ -309,15 +401,11 @@ class PPEPreconditioner:
             self._its_at_build = None
             self._rebuild = False
         cs = self.coarse
-        agg = cs.of_particle[particles]
-        mc = cs.count
-        lu = cs.lu
+        return PreconditionerArrays(_inverse_diagonal(A), cs.of_particle[particles], cs.inverse)
 
-        def apply(r):
-            z, rc = _jacobi_and_restrict(np.ascontiguousarray(r, dtype=np.float64).reshape(-1), dinv, agg, mc)
-            return _prolong_add(z, lu.solve(rc), agg)
-
-        return LinearOperator(A.shape, matvec=apply, dtype=np.float64)
+    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> LinearOperator:
+        """M^-1 of ``arrays`` as a scipy LinearOperator (for a check, or scipy's solvers)."""
+        return preconditioner_operator(self.arrays(A, particles, x))
 
     def record(self, iterations: int) -> None:
         if not self._used:  # that solve was plain Jacobi
@@ -335,8 +423,11 @@ class JacobiPreconditioner:
 
     builds = 0  # no coarse space (the benchmark's count)
 
-    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray):
-        return sp.diags(1.0 / A.data[A.indptr[:-1]])
+    def arrays(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> PreconditionerArrays:
+        return PreconditionerArrays.jacobi(A)
+
+    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> LinearOperator:
+        return preconditioner_operator(self.arrays(A, particles, x))
 
     def record(self, iterations: int) -> None:
         """Nothing to adapt."""

@@ -10,7 +10,7 @@
            lap P_i = rho/dt div u*_i  -  gamma rho/dt^2 (d_i - d0)/d0
        (the second term, gamma small, is the number-density correction of Tanaka &
        Masunaga 2010 that stops the slow volume drift of a divergence-only source),
-       solved by conjugate gradients (scipy) with the two-level preconditioner of
+       solved by compiled conjugate gradients (``ppe.pcg``) with the two-level preconditioner of
        ``ppe`` (or plain Jacobi, numerics.mps.ppe_preconditioner), warm started from
        the previous pressure (see ``solve_ppe``)
     5. u^{n+1} = u* - dt/rho grad P;  x^{n+1} = x^n + dt u^{n+1}
@@ -34,7 +34,6 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import cg
 
 from ..geometry import SurfacePoints
 from ..threads import serial_blas
@@ -42,9 +41,9 @@ from ..timing import StageTimer
 from . import operators as ops
 from .capillary import surface_tension_schemes, viscous_substeps
 from .curvature import curvature_forms
-from .neighbours import NeighbourList, NeighbourSearch, neighbour_list
+from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from .parameters import MPSParameters
-from .ppe import ppe_preconditioners
+from .ppe import PreconditionerArrays, pcg, ppe_preconditioners
 from .surface import detect_surface, outward_normals
 from .surface_mesh import spread_surface_forces, star_triangulation, vertex_areas_and_volume
 from .terms import pressure_gradients, viscosity_operators
@@ -58,6 +57,12 @@ TRIANGULATION_REUSE_STEPS = 10
 # the surface offset of the boundary pressure renormalised_free (``_surface_offset_geometry``):
 # the degree of its smoothing fit, and the fewest surface particles it is fitted on
 SURFACE_OFFSET_DEGREE = 4
+# the particles whose surface pairs ``neighbours.SurfaceNeighbourSearch`` keeps: the surface and
+# those with d < SURFACE_CANDIDATE d0 (the cone test's own pre-filter, ``surface``, below which
+# every particle it flags lies; a surface particle outside the candidates only makes the list be
+# taken afresh).  At a/12 1 716 candidates for 1 660 surface particles, and in 300 steps of the
+# l = 2 drop no surface particle outside them
+SURFACE_CANDIDATE = 0.97
 SURFACE_FIT_MIN = 40
 # a traction provider (see ``tractions``): (t, SurfacePoints) -> (prad (Ns,), tau (Ns, 3))
 TractionFn = Callable[[float, SurfacePoints], tuple[np.ndarray, np.ndarray]]
@@ -131,6 +136,8 @@ class MPSDrop:
         # Verlet list kept across steps (exactly neighbour_list's result; ``neighbours``)
         skin = params.neighbour_skin
         self.neighbour_search = neighbour_list if skin is None else NeighbourSearch(skin)
+        # the curvature's pairs of surface particles, from a list kept over the near-surface ones
+        self.surface_neighbour_search = SurfaceNeighbourSearch()
         self.preconditioner = ppe_preconditioners[params.ppe_preconditioner](params.particle_spacing)
         self._triangulation = None  # (surface index, step, triangles): surface_element_areas
         self._surface_measure = None  # (surface points, areas, volume) of the last surface_element_areas
@@ -189,7 +196,7 @@ class MPSDrop:
             normals0 = outward_normals(dvec[sidx])
         # without surface tension no curvature is computed, and no curvature stage recorded
         with timer.stage("curvature") if p.surface_tension_on else contextlib.nullcontext():
-            kappa, normals, points = self._surface_geometry(sidx, normals0, nb)
+            kappa, normals, points = self._surface_geometry(sidx, normals0, nb, d)
         return ParticleGeometry(nb, weights, d, dvec, m2, surf, sidx, kappa, normals, points)
 
     def surface_element_areas(self, points, sidx):
@@ -222,7 +229,7 @@ class MPSDrop:
             return measure[2]
         return self.surface_element_areas(points, self.surface_index)[1]
 
-    def _surface_geometry(self, sidx, normals0, nb: NeighbourList | None = None):
+    def _surface_geometry(self, sidx, normals0, nb: NeighbourList | None = None, number_density=None):
         """(kappa, normals, surface points) of the surface particles.  With surface tension the
         local surface fit gives the curvature (of the scene's curvature_form) and refined
         normals (``curvature``); without it no curvature is computed (only what the scene
@@ -231,8 +238,13 @@ class MPSDrop:
         surface at each particle's layer half thickness instead (``_surface_offset_geometry``)."""
         p = self.p
         if p.surface_tension_on:
+            window = p.curvature_radius_ratio * p.particle_spacing
+            pairs = None
+            if number_density is not None:  # the kept list of the surface pairs (``neighbours``)
+                candidates = number_density < SURFACE_CANDIDATE * self.d_lattice
+                pairs = self.surface_neighbour_search(self.x, sidx, candidates, window)
             out = curvature_forms[p.curvature_form](
-                self.x[sidx], normals0, p.particle_spacing, p.curvature_radius_ratio
+                self.x[sidx], normals0, p.particle_spacing, p.curvature_radius_ratio, neighbours=pairs
             )
             if p.boundary_pressure == "renormalised_free" and nb is not None and len(sidx) >= SURFACE_FIT_MIN:
                 out = self._surface_offset_geometry(sidx, out, nb)
@@ -435,7 +447,7 @@ class MPSDrop:
     def solve_ppe(self, geo: ParticleGeometry, ustar, psurf, dt):
         """Eq. (11) on the interior particles; returns the full pressure (surface rows = Dirichlet).
 
-        scipy's conjugate gradients, warm started from the previous pressure, preconditioned
+        Compiled conjugate gradients (``ppe.pcg``), warm started from the previous pressure, preconditioned
         by the scene's ppe_preconditioner (``ppe.ppe_preconditioners``): ``two_level``
         (Jacobi + a coarse correction on 4 l0 aggregates, SPD, kept over several steps;
         plain Jacobi below 2 000 interior particles), whose iteration count does not grow
@@ -477,7 +489,7 @@ class MPSDrop:
         # 32-bit indices when they fit: scipy's matrix-vector product then moves less memory
         itype = np.int32 if len(data) < 2**31 else np.int64
         A = sp.csr_matrix((data, indices.astype(itype, copy=False), indptr.astype(itype)), shape=(m, m))
-        M = self.preconditioner.operator(A, np.flatnonzero(inner), self.x)
+        M = self.preconditioner.arrays(A, np.flatnonzero(inner), self.x)
         return PPESystem(nb, geo.pair_weights, surf, inner, lap, A, M, src)
 
     def solve_ppe_system(self, system: "PPESystem", psurf, guess, rtol=None, with_source=True):
@@ -496,20 +508,23 @@ class MPSDrop:
         x0 = np.ascontiguousarray(guess[inner])
         bi = np.ascontiguousarray(b[inner])
         rtol = p.solver_rtol if rtol is None else rtol
-        count = [0]
-
-        def cb(_):
-            count[0] += 1
-
-        with serial_blas():  # scipy's CG: vector BLAS on this thread (``levdrop.threads``)
-            sol, status = cg(
-                A, bi, x0=x0, rtol=rtol, atol=0.0, maxiter=p.solver_maxiter, M=system.M, callback=cb
-            )
-            res = float(np.linalg.norm(A @ sol - bi) / max(np.linalg.norm(bi), 1e-300))
-        its = count[0]
-        if status != 0 or not np.all(np.isfinite(sol)):
+        M = system.M
+        sol, its, res = pcg(
+            A.indptr,
+            A.indices,
+            A.data,
+            bi,
+            x0,
+            M.inverse_diagonal,
+            M.aggregate,
+            M.coarse_inverse,
+            rtol,
+            p.solver_maxiter,
+        )
+        if its < 0 or not np.all(np.isfinite(sol)):
             raise FloatingPointError(
-                f"pressure Poisson solve did not converge (status {status}) at t = {self.t:.6g} s"
+                f"pressure Poisson solve did not converge in {p.solver_maxiter} iterations "
+                f"at t = {self.t:.6g} s"
             )
         if with_source:
             self.preconditioner.record(its)
@@ -528,5 +543,5 @@ class PPESystem:
     inner: np.ndarray
     lap: float
     A: sp.csr_matrix | None
-    M: object  # scipy's operator of M^-1
+    M: PreconditionerArrays | None  # M^-1 (``ppe.PreconditionerArrays``)
     source: np.ndarray | None

@@ -27,9 +27,22 @@ surface_detections: Registry = Registry("numerics.mps.surface_detection")
 
 
 def outward_normals(dvec: np.ndarray) -> np.ndarray:
-    """Unit outward normal estimate: the neighbourhood lies on the side of sum_j w r_ij / r^2."""
-    nrm = np.linalg.norm(dvec, axis=1, keepdims=True)
-    return -np.divide(dvec, nrm, out=np.zeros_like(dvec), where=nrm > 0)
+    """Unit outward normal estimate: the neighbourhood lies on the side of sum_j w r_ij / r^2
+    (zero where the deficiency vector is)."""
+    return _outward_normals(np.ascontiguousarray(dvec, dtype=np.float64))
+
+
+@njit(cache=True)
+def _outward_normals(dvec):
+    # the arithmetic of -dvec / np.linalg.norm(dvec, axis=1), ((x^2 + y^2) + z^2), bit for bit
+    out = np.zeros_like(dvec)
+    for i in range(dvec.shape[0]):
+        nrm = np.sqrt(dvec[i, 0] * dvec[i, 0] + dvec[i, 1] * dvec[i, 1] + dvec[i, 2] * dvec[i, 2])
+        if nrm > 0.0:
+            out[i, 0] = -(dvec[i, 0] / nrm)
+            out[i, 1] = -(dvec[i, 1] / nrm)
+            out[i, 2] = -(dvec[i, 2] / nrm)
+    return out
 
 
 @njit(cache=True, parallel=True)

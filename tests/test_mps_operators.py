@@ -177,7 +177,8 @@ def test_curvature_of_a_sphere(n):
 
 def test_compiled_area_elements_and_normals_equal_their_numpy_statements():
     # the compiled loops claim the numpy statements' arithmetic bit for bit (``surface_mesh``,
-    # ``surface``): compare with those statements on a star-shaped cloud and random vectors
+    # ``surface``, ``diagnostics.centroid``): compare with those statements on a star-shaped
+    # cloud and random vectors
     from levdrop.fluid.surface import outward_normals
     from levdrop.fluid.surface_mesh import star_triangulation
 
@@ -200,6 +201,12 @@ def test_compiled_area_elements_and_normals_equal_their_numpy_statements():
     nrm = np.linalg.norm(dvec, axis=1, keepdims=True)
     ref = -np.divide(dvec, nrm, out=np.zeros_like(dvec), where=nrm > 0)
     assert np.array_equal(outward_normals(dvec), ref)
+    # the centroid: numpy adds the rows of a C-ordered (N, 3) array in order along axis 0
+    from levdrop.fluid.diagnostics import centroid
+
+    for n in (7, 7216, 30001):
+        x = 0.3 + 1e-3 * rng.standard_normal((n, 3))
+        assert np.array_equal(centroid(x), x.mean(axis=0))
 
 
 def spheroid_mean_curvature(p, b, c):

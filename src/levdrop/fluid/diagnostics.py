@@ -31,6 +31,26 @@ from numba import njit
 from .surface_mesh import vertex_areas_and_volume
 
 
+@njit(cache=True)
+def centroid(x: np.ndarray) -> np.ndarray:
+    """The mean of the rows of x (N, 3): numpy's ``x.mean(axis=0)`` bit for bit (it too adds the
+    rows in order, then divides), ~8 us against ~130 us at N = 7 216; a step and its tractions
+    take it several times."""
+    n = x.shape[0]
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    for i in range(n):
+        s0 += x[i, 0]
+        s1 += x[i, 1]
+        s2 += x[i, 2]
+    out = np.empty(3)
+    out[0] = s0 / n
+    out[1] = s1 / n
+    out[2] = s2 / n
+    return out
+
+
 def inertia_tensor(x: np.ndarray, mass: float, centre: np.ndarray) -> np.ndarray:
     """Eq. (13): sum dm [(r.r) E - r r^T] about ``centre``."""
     r = x - centre
@@ -44,8 +64,8 @@ def angular_momentum(x: np.ndarray, u: np.ndarray, mass: float, centre: np.ndarr
 
 def rigid_motion(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Centroid velocity and the solid-body angular velocity I^{-1} L (rad/s)."""
-    c = x.mean(axis=0)
-    U = u.mean(axis=0)
+    c = centroid(x)
+    U = centroid(u)
     inertia = inertia_tensor(x, 1.0, c)
     L = angular_momentum(x, u - U, 1.0, c)
     return U, np.linalg.solve(inertia, L)

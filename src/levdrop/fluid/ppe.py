@@ -147,9 +147,10 @@ def galerkin_coarse(indptr, indices, data, agg, mc):
 @njit(cache=True, parallel=True)
 def _matvec(indptr, indices, data, v, out):
     """out = A v for CSR A, rows in parallel (each row's sum in its own order: deterministic).
-    Unsigned subscripts as in ``operators`` (no wrap-around guard in the inner loop): at a/12
-    (5 556 rows, 192 000 nonzeros) 110 us on one thread against 250 us with signed ones and
-    135 us for scipy's CSR product, 78 us on two threads (``benchmarks/bench_mps.py``)."""
+    Unsigned subscripts as in ``operators`` (no wrap-around guard in the inner loop): with the
+    PPE matrix of the a/12 drop (5 556 rows, 192 000 nonzeros; best of 5 x 200 products) 110 us
+    on one thread against 250 us with signed ones and 135 us for scipy's CSR product, 78 us on
+    two threads."""
     for r in prange(indptr.shape[0] - 1):
         s = 0.0
         for e in range(np.uintp(indptr[r]), np.uintp(indptr[r + 1])):
@@ -160,8 +161,9 @@ def _matvec(indptr, indices, data, v, out):
 @njit(cache=True)
 def _dot(a, b):
     """sum a_i b_i in four interleaved partial sums, added in a fixed order: a serial sum is one
-    chain of dependent additions (the compiler may not reorder it); four chains run ~3x
-    faster, and the order depends on the length only, not on the thread count."""
+    chain of dependent additions (the compiler may not reorder it); four chains take 2.2 us
+    against 3.5 us for 5 556 entries (the a/12 PPE; best of 5 x 20 000 calls from Python, three
+    rounds), and the order depends on the length only, not on the thread count."""
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -254,9 +256,9 @@ def pcg(indptr, indices, data, b, x0, dinv, agg, cinv, rtol, maxiter):
     (deterministic whatever the thread count).  Returns (x, iterations or -1 if maxiter was
     reached, |b - A x| / |b|).  It solves the PPE (``step.MPSDrop.solve_ppe_system``) and the
     small surface system of the semi-implicit surface tension (``capillary``).  At a/12 (N =
-    7 216, 12.7 iterations per step) a PPE solve took 3.6 ms with scipy's ``cg``, serial and
-    with Python between the iterations, against ~1.6 ms here on two threads
-    (``benchmarks/bench_mps.py``, paper/mps.md section 6)."""
+    7 216, 12.8 iterations a step) the step's PPE stage took 4.6-5.3 ms with scipy's ``cg``
+    (serial, Python between the iterations) and 3.4-4.2 ms with this, on two threads (old and
+    new code alternating, three rounds; paper/mps.md section 6)."""
     m = b.shape[0]
     x = x0.copy()
     r = np.empty(m)

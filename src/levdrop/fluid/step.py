@@ -41,6 +41,7 @@ from ..timing import StageTimer
 from . import operators as ops
 from .capillary import surface_tension_schemes, viscous_substeps
 from .curvature import curvature_forms
+from .diagnostics import centroid
 from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from .parameters import MPSParameters
 from .ppe import PreconditionerArrays, pcg, ppe_preconditioners
@@ -202,7 +203,7 @@ class MPSDrop:
     def surface_element_areas(self, points, sidx):
         """Area elements of the surface points and the enclosed volume, the triangulation
         reused while the surface set is unchanged (TRIANGULATION_REUSE_STEPS)."""
-        centre = self.x.mean(axis=0)
+        centre = centroid(self.x)
         cache = self._triangulation
         if (
             cache is None
@@ -342,7 +343,7 @@ class MPSDrop:
         areas = None
         stokes = p.air_drag is not None and p.air_drag[0] == "stokes"
         if (tractions is not None or stokes) and len(sidx) >= 4:
-            centre = self.x.mean(axis=0)
+            centre = centroid(self.x)
             areas, _ = self.surface_element_areas(points, sidx)
             tau = np.zeros((len(sidx), 3))
             if tractions is not None:

@@ -13,7 +13,7 @@ enclosed volume.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.spatial import ConvexHull
 
 
@@ -96,40 +96,57 @@ def spread_surface_forces(x, surf_idx, points, forces, ptr, idx, re):
     n = x.shape[0]
     out = np.zeros((n, 3))
     ns = surf_idx.shape[0]
-    m = np.zeros((4, 4))
-    v = np.zeros(4)
-    c = np.zeros(4)
-    most = 1
-    for k in range(ns):
-        most = max(most, ptr[surf_idx[k] + 1] - ptr[surf_idx[k]] + 1)
-    om = np.empty(most)  # the weights of one particle's neighbourhood, used by both passes
-    # serial: a particle receives forces from several surface particles
+    coeffs, singular = _spread_coefficients(x, surf_idx, points, ptr, idx, re)
+    if singular:
+        raise np.linalg.LinAlgError("spread_surface_forces: a surface particle's moment matrix is singular")
+    # serial: a particle receives forces from several surface particles (a fixed order of sums)
     for k in range(ns):
         i = surf_idx[k]
-        m[:, :] = 0.0
         cnt = ptr[i + 1] - ptr[i] + 1
         for q in range(cnt):
             j = i if q == 0 else idx[ptr[i] + q - 1]
-            om[q] = _spread_weight(x, i, j, re, q)
+            phi = _spread_weight(x, i, j, re, q) * (
+                coeffs[k, 0]
+                + coeffs[k, 1] * (x[j, 0] - points[k, 0])
+                + coeffs[k, 2] * (x[j, 1] - points[k, 1])
+                + coeffs[k, 3] * (x[j, 2] - points[k, 2])
+            )
+            for a in range(3):
+                out[j, a] += phi * forces[k, a]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _spread_coefficients(x, surf_idx, points, ptr, idx, re):
+    """(alpha, beta) of every surface point (``spread_surface_forces``), in parallel: each is its
+    own 4 x 4 solve, the costly part of the spreading (a spreading at a/12 took ~1.0 ms serial,
+    ~0.7 ms with this on two threads; its sums agree with the serial loop's to round-off, 1e-15
+    relative, not bit for bit).  Returns (coefficients (Ns, 4), whether a matrix was singular)."""
+    ns = surf_idx.shape[0]
+    coeffs = np.zeros((ns, 4))
+    bad = np.zeros(ns, np.bool_)
+    for k in prange(ns):
+        m = np.zeros((4, 4))
+        v = np.zeros(4)
+        c = np.zeros(4)
+        i = surf_idx[k]
+        cnt = ptr[i + 1] - ptr[i] + 1
+        for q in range(cnt):
+            j = i if q == 0 else idx[ptr[i] + q - 1]
+            om = _spread_weight(x, i, j, re, q)
             v[0] = 1.0
             v[1] = x[j, 0] - points[k, 0]
             v[2] = x[j, 1] - points[k, 1]
             v[3] = x[j, 2] - points[k, 2]
             for a in range(4):
                 for b in range(a + 1):
-                    m[a, b] += om[q] * v[a] * v[b]
-        _cholesky_solve_e1(m, c)
-        for q in range(cnt):
-            j = i if q == 0 else idx[ptr[i] + q - 1]
-            phi = om[q] * (
-                c[0]
-                + c[1] * (x[j, 0] - points[k, 0])
-                + c[2] * (x[j, 1] - points[k, 1])
-                + c[3] * (x[j, 2] - points[k, 2])
-            )
-            for a in range(3):
-                out[j, a] += phi * forces[k, a]
-    return out
+                    m[a, b] += om * v[a] * v[b]
+        if _cholesky_solve_e1(m, c):
+            for a in range(4):
+                coeffs[k, a] = c[a]
+        else:
+            bad[k] = True
+    return coeffs, bad.any()
 
 
 @njit(inline="always", cache=True)
@@ -143,10 +160,11 @@ def _spread_weight(x, i, j, re, q):
 
 @njit(inline="always", cache=True)
 def _cholesky_solve_e1(m, c):
-    """c = M^-1 e_1 for the SPD 4 x 4 matrix whose lower triangle is ``m`` (overwritten by L).
-    A matrix that is not positive definite (a surface particle with fewer than four neighbours
-    off a plane: a drop tearing apart) raises numpy's LinAlgError, as numpy's solve of a
-    singular matrix does, so that a run stops with its last good state."""
+    """c = M^-1 e_1 for the SPD 4 x 4 matrix whose lower triangle is ``m`` (overwritten by L);
+    False for a matrix that is not positive definite (a surface particle with fewer than four
+    neighbours off a plane: a drop tearing apart), on which ``spread_surface_forces`` raises
+    numpy's LinAlgError, as numpy's solve of a singular matrix does, so that a run stops with
+    its last good state."""
     for a in range(4):
         d = m[a, a]
         for b in range(a):
@@ -155,9 +173,7 @@ def _cholesky_solve_e1(m, c):
         # neighbours span less than the four unknowns (a drop's surface keeps >= 0.2: measured on
         # the a/6 and a/12 ring-shell lattices flattened to eps = -0.2)
         if not d > 1e-10 * m[a, a]:
-            raise np.linalg.LinAlgError(
-                "spread_surface_forces: a surface particle's moment matrix is singular"
-            )
+            return False
         m[a, a] = np.sqrt(d)
         for r in range(a + 1, 4):
             t = m[r, a]
@@ -175,3 +191,4 @@ def _cholesky_solve_e1(m, c):
         for b in range(a + 1, 4):
             t -= m[b, a] * c[b]
         c[a] = t / m[a, a]
+    return True

@@ -71,6 +71,29 @@ def serial_blas():
         fn(prev)
 
 
+@contextmanager
+def one_thread_below(work: int, limit: int):
+    """Run the block's numba kernels on the calling thread alone when ``work`` < ``limit``.
+
+    A parallel numba block wakes the sleeping worker (passive wait, ``levdrop/__init__``) and
+    waits for it at the end: on this 2-vCPU VM ~90 us a block (2026-12-18, from the PPE's CSR
+    product at two sizes: a/12, 194 000 nonzeros, 108 us on one thread and 147 us on two; a/19,
+    880 000 nonzeros, 582 and 406 us), more than a small kernel's work.  Every parallel kernel
+    writes each row from one thread, so the count changes no number (``AdaptiveThreads``).
+    Setting the count costs ~3 us; nothing changes when one thread is already the count."""
+    import numba
+
+    prev = numba.get_num_threads()
+    if work >= limit or prev == 1:
+        yield
+        return
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(prev)
+
+
 def lapack_identity() -> str | None:
     """What decides the bits of scipy's LAPACK results here: its bundled OpenBLAS's build
     (``get_config``), the CPU kernel it chose at load (``get_corename``: another CPU model

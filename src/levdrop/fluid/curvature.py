@@ -297,7 +297,7 @@ def _curvature(xs, normals0, ptr, idx, radius, h, quartic, scale, kernel_form):
     return kappa, normals, offset
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _fourth_order_correction(xs, kappa, normals, ptr, idx, radius):
     """(m4 / (16 m2)) L kappa, L kappa_i = 4 sum_j w_ij (kappa_i - kappa_j) / m2 ~ -lap_s kappa.
 
@@ -306,11 +306,13 @@ def _fourth_order_correction(xs, kappa, normals, ptr, idx, radius):
     0.94 (l0/R)^2 for the l = 2 mode (k^2 = 6/R^2, window 2.5 l0), 3 % at a/6.
     Multiplying by (1 + (m4/(16 m2)) L) restores k^2 to that order; both factors
     are positive Laplacian-type operators, so the product stays positive at every
-    wavelength (the stability of the kernel form is kept).
+    wavelength (the stability of the kernel form is kept).  Serial: two threads took longer
+    than one (a/12: 0.25 against 0.14 ms; a/19: 0.41 against 0.33 ms, cProfile of the l = 2
+    drop, 2026-12-18).
     """
     ns = xs.shape[0]
     out = np.zeros(ns)
-    for i in prange(ns):
+    for i in range(ns):
         n = normals[i]
         m2 = 0.0
         m4 = 0.0

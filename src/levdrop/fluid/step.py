@@ -36,7 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..geometry import SurfacePoints
-from ..threads import serial_blas
+from ..threads import one_thread_below, serial_blas
 from ..timing import StageTimer
 from . import operators as ops
 from .capillary import surface_tension_schemes, viscous_substeps
@@ -65,6 +65,14 @@ SURFACE_OFFSET_DEGREE = 4
 # l = 2 drop no surface particle outside them
 SURFACE_CANDIDATE = 0.97
 SURFACE_FIT_MIN = 40
+# below these sizes the PPE's CG and its Dirichlet right-hand side run on one numba thread
+# (``threads.one_thread_below``: a parallel block's wake-up costs more than it saves there).
+# Measured on two idle threads, ms per call, one thread / two: pcg at a/12 (194 000 nonzeros)
+# 2.56 / 3.25 and at a/19 (880 000) 16.6 / 14.5; dirichlet_rhs at N = 7 216 0.21 / 0.38 and at
+# N = 28 704 1.25 / 1.03 (cProfile of the l = 2 drop, 2026-12-18): break-even near 500 000
+# nonzeros and 15 000 particles.  The numbers do not depend on the count.
+PCG_PARALLEL_NONZEROS = 500_000
+DIRICHLET_PARALLEL_PARTICLES = 15_000
 # a traction provider (see ``tractions``): (t, SurfacePoints) -> (prad (Ns,), tau (Ns, 3))
 TractionFn = Callable[[float, SurfacePoints], tuple[np.ndarray, np.ndarray]]
 
@@ -503,25 +511,27 @@ class MPSDrop:
             return pres, 0, 0.0
         nb, surf, inner, A = system.nb, system.surface, system.inner, system.A
         # -lap P = -src  with the Dirichlet neighbours moved to the right-hand side
-        b = ops.dirichlet_rhs(nb.ptr, nb.idx, system.pair_weights, surf, system.lap, psurf)
+        with one_thread_below(len(surf), DIRICHLET_PARALLEL_PARTICLES):
+            b = ops.dirichlet_rhs(nb.ptr, nb.idx, system.pair_weights, surf, system.lap, psurf)
         if with_source:
             b = -system.source + b
         x0 = np.ascontiguousarray(guess[inner])
         bi = np.ascontiguousarray(b[inner])
         rtol = p.solver_rtol if rtol is None else rtol
         M = system.M
-        sol, its, res = pcg(
-            A.indptr,
-            A.indices,
-            A.data,
-            bi,
-            x0,
-            M.inverse_diagonal,
-            M.aggregate,
-            M.coarse_inverse,
-            rtol,
-            p.solver_maxiter,
-        )
+        with one_thread_below(A.nnz, PCG_PARALLEL_NONZEROS):
+            sol, its, res = pcg(
+                A.indptr,
+                A.indices,
+                A.data,
+                bi,
+                x0,
+                M.inverse_diagonal,
+                M.aggregate,
+                M.coarse_inverse,
+                rtol,
+                p.solver_maxiter,
+            )
         if its < 0 or not np.all(np.isfinite(sol)):
             raise FloatingPointError(
                 f"pressure Poisson solve did not converge in {p.solver_maxiter} iterations "

@@ -17,7 +17,7 @@ threshold near the surface value of d and so is insensitive to lattice order.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .registry import Registry
 
@@ -45,16 +45,19 @@ def _outward_normals(dvec):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _cone_empty(x, normals, candidate, ptr, idx, cos_half, radius2):
+    # serial: the candidates (~a quarter of the particles at a/12) are few and bunched in the
+    # index order, so two threads took longer than one (a/12: 0.28 against 0.16 ms; a/19: 0.57
+    # against 0.43 ms, cProfile of the l = 2 drop, 2026-12-18)
     n = x.shape[0]
     out = np.zeros(n, np.bool_)
-    for i in prange(n):
+    for i in range(n):
         if not candidate[i]:
             continue
         empty = True
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
+        for k in range(np.uintp(ptr[i]), np.uintp(ptr[i + 1])):
+            j = np.uintp(idx[k])
             dx = x[j, 0] - x[i, 0]
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]

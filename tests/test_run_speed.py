@@ -172,3 +172,36 @@ def test_the_thread_count_follows_the_measured_speed():
         assert run(single, {1: 1.0}, 30) == [1] * 30 and single.switches == 0
     finally:
         numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
+
+def test_one_thread_below_runs_small_work_on_one_thread_and_restores_the_count():
+    """``threads.one_thread_below``: one numba thread inside the block when the work is below the
+    limit, the caller's count otherwise and after the block (also when the block raises), and
+    a kernel's result is the same either way (each row from one thread)."""
+    import numba
+
+    from levdrop.fluid.ppe import _matvec
+    from levdrop.threads import one_thread_below
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs two numba threads")
+    rng = np.random.default_rng(3)
+    A = csr_matrix(rng.random((300, 300)) * (rng.random((300, 300)) < 0.05))
+    v = rng.random(300)
+    parallel, serial = np.empty(300), np.empty(300)
+    try:
+        numba.set_num_threads(2)
+        with one_thread_below(10, 100):
+            assert numba.get_num_threads() == 1
+            _matvec(A.indptr, A.indices, A.data, v, serial)
+        assert numba.get_num_threads() == 2
+        with one_thread_below(100, 100):
+            assert numba.get_num_threads() == 2
+            _matvec(A.indptr, A.indices, A.data, v, parallel)
+        with pytest.raises(RuntimeError), one_thread_below(0, 1):
+            raise RuntimeError
+        assert numba.get_num_threads() == 2
+        # and both are the product: ~15 terms a row, round-off ~1e-15 relative, far inside 1e-12
+        assert np.array_equal(parallel, serial) and np.allclose(serial, A @ v, rtol=1e-12)
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)

@@ -29,7 +29,13 @@ from levdrop.fluid.curvature import _solve_small
 from levdrop.fluid.lattice import initial_particles
 from levdrop.fluid.neighbours import NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from levdrop.fluid.parameters import MPSParameters, stability_limits
-from levdrop.fluid.ppe import PPEPreconditioner, cell_aggregates, galerkin_coarse, ppe_preconditioners
+from levdrop.fluid.ppe import (
+    PPEPreconditioner,
+    cell_aggregates,
+    galerkin_coarse,
+    ppe_preconditioners,
+    preconditioner_operator,
+)
 from levdrop.fluid.step import MPSDrop
 
 A = 1.0e-3
@@ -262,12 +268,16 @@ def test_two_level_preconditioner_is_spd_also_when_stale():
     drop, dt = _drop_state(steps=1)
     _, _, _, _, A0, inner0 = _system(drop, dt)
     pc = PPEPreconditioner(aggregate_size=4.0 * drop.p.particle_spacing, refresh_steps=1000, min_rows=0)
-    M0 = _dense_preconditioner(pc.operator(A0, np.flatnonzero(inner0), drop.x), A0.shape[0])
+    M0 = _dense_preconditioner(
+        preconditioner_operator(pc.arrays(A0, np.flatnonzero(inner0), drop.x)), A0.shape[0]
+    )
     for _ in range(15):  # let the particles and the surface set move on; keep the old coarse space
         drop.step(dt)
     _, _, _, _, A1, inner1 = _system(drop, dt)
     assert not np.array_equal(inner0, inner1) or A0.nnz != A1.nnz or not np.allclose(A0.data, A1.data)
-    M1 = _dense_preconditioner(pc.operator(A1, np.flatnonzero(inner1), drop.x), A1.shape[0])
+    M1 = _dense_preconditioner(
+        preconditioner_operator(pc.arrays(A1, np.flatnonzero(inner1), drop.x)), A1.shape[0]
+    )
     assert pc.builds == 1
     for M in (M0, M1):
         # symmetric to round-off of the coarse solve, positive definite (what CG requires)

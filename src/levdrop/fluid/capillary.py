@@ -71,7 +71,7 @@ from numba import njit, prange
 
 from . import operators as ops
 from .neighbours import neighbour_list
-from .ppe import pcg
+from .ppe import PreconditionerArrays, conjugate_gradients
 from .registry import Registry
 
 if TYPE_CHECKING:
@@ -139,7 +139,7 @@ class SurfaceOperator:
     """L = diag(4/m2) S of the surface particles and the solve of the fixed point's update
     M d = R, M = I + c L D (module docstring), as the SPD system (diag(m2 / (4 D)) + c S) g =
     diag(m2 / 4) R, d = g / D: S is symmetric positive semi-definite and the diagonal positive,
-    so the compiled conjugate gradients solve it (``ppe.pcg``, Jacobi; ~0.1 ms at Ns = 1 400,
+    so the compiled conjugate gradients solve it (``ppe.conjugate_gradients``, Jacobi; ~0.1 ms at Ns = 1 400,
     where a sparse LU of M took ~40 ms)."""
 
     def __init__(self, xs, normals, spacing: float, radius_ratio: float):
@@ -164,18 +164,9 @@ class SurfaceOperator:
         data = c * self.vals
         data[self.indptr[:-1]] += diag_extra  # each row's diagonal is stored first
         rhs = self.quarter_m2 * resid
-        dinv = 1.0 / data[self.indptr[:-1]]
-        g, its, _ = pcg(
-            self.indptr,
-            self.cols,
-            data,
-            rhs,
-            np.zeros(len(rhs)),
-            dinv,
-            np.full(len(rhs), -1, np.int64),
-            np.zeros((0, 0)),
-            1e-6,
-            10 * len(rhs) + 100,
+        jacobi = PreconditionerArrays.from_inverse_diagonal(1.0 / data[self.indptr[:-1]])
+        g, its, _ = conjugate_gradients(
+            self.indptr, self.cols, data, rhs, np.zeros(len(rhs)), jacobi, 1e-6, 10 * len(rhs) + 100
         )
         if its < 0:
             raise FloatingPointError(

@@ -62,17 +62,17 @@ def angular_momentum(x: np.ndarray, u: np.ndarray, mass: float, centre: np.ndarr
     return mass * np.cross(x - centre, u).sum(axis=0)
 
 
-def rigid_motion(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centroid velocity and the solid-body angular velocity I^{-1} L (rad/s), from the one
+def rigid_motion(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The centroid, its velocity and the solid-body angular velocity I^{-1} L (rad/s), from the one
     compiled pass of the per-step diagnostics (``_cloud_sums``; the Stokes drag needs it every
     step: 0.06 ms at N = 7 216 against 0.35 ms for ``inertia_tensor`` and ``angular_momentum``,
     which stay as the numpy statements the tests compare with).  L is taken with u, not
     u - U: the two differ by (sum r) x U, zero to round-off about the centroid."""
-    _, U, rr, lmom, _, _, _ = _cloud_sums(
+    c, U, rr, lmom, _, _, _ = _cloud_sums(
         np.ascontiguousarray(x, dtype=np.float64), np.ascontiguousarray(u, dtype=np.float64)
     )
     inertia = np.trace(rr) * np.eye(3) - rr
-    return U, np.linalg.solve(inertia, lmom)
+    return c, U, np.linalg.solve(inertia, lmom)
 
 
 def aspect_ratio(x: np.ndarray, spacing: float) -> float:

@@ -43,7 +43,7 @@ import scipy.sparse as sp
 from numba import njit, prange
 from scipy.sparse.linalg import LinearOperator, splu
 
-from ..threads import serial_blas
+from ..threads import one_thread_below, serial_blas
 from .registry import Registry
 
 # the largest aggregate count whose coarse inverse is kept dense (``CoarseSpace``; 32 MB)
@@ -149,8 +149,8 @@ def _matvec(indptr, indices, data, v, out):
     """out = A v for CSR A, rows in parallel (each row's sum in its own order: deterministic).
     Unsigned subscripts as in ``operators`` (no wrap-around guard in the inner loop): with the
     PPE matrix of the a/12 drop (5 556 rows, 192 000 nonzeros; best of 5 x 200 products) 110 us
-    on one thread against 250 us with signed ones and 135 us for scipy's CSR product, 78 us on
-    two threads."""
+    on one thread against 250 us with signed ones and 135 us for scipy's CSR product.  Two
+    threads pay only on larger matrices (``PCG_PARALLEL_NONZEROS``)."""
     for r in prange(indptr.shape[0] - 1):
         s = 0.0
         for e in range(np.uintp(indptr[r]), np.uintp(indptr[r + 1])):
@@ -198,36 +198,15 @@ def _precondition(r, dinv, agg, cinv, z, rc, yc):
         z[i] = dinv[i] * r[i] + (yc[agg[i]] if agg[i] >= 0 else 0.0)
 
 
-# the aggregate count from which the dense coarse product runs on all threads (``_coarse_solve``)
-COARSE_PARALLEL = 256
-
-
-@njit(cache=True)
-def _coarse_solve(cinv, rc, yc):
-    """yc = A_c^-1 rc with the dense inverse.  Serial below COARSE_PARALLEL aggregates: a parallel
-    block costs ~20 us to wake the second thread (passive wait, ``levdrop/__init__``), more than
-    the product at a/12 (mc = 144: 17 us serial, 25 us on two threads); each row's sum is serial
-    either way, so the numbers do not depend on it.  At a/19 (mc ~ 450) the parallel rows cut
-    the PPE stage from 16.6 to 15.8 ms a step."""
-    if cinv.shape[0] >= COARSE_PARALLEL:
-        _coarse_rows_parallel(cinv, rc, yc)
-        return
-    for a in range(cinv.shape[0]):
-        yc[a] = _coarse_row(cinv, rc, a)
-
-
 @njit(cache=True, parallel=True)
-def _coarse_rows_parallel(cinv, rc, yc):
+def _coarse_solve(cinv, rc, yc):
+    """yc = A_c^-1 rc with the dense inverse, its rows in parallel (each row's sum serial, so the
+    numbers do not depend on the thread count; ``conjugate_gradients`` decides that count)."""
     for a in prange(cinv.shape[0]):
-        yc[a] = _coarse_row(cinv, rc, a)
-
-
-@njit(cache=True, inline="always")
-def _coarse_row(cinv, rc, a):
-    s = 0.0
-    for b in range(cinv.shape[1]):
-        s += cinv[a, b] * rc[b]
-    return s
+        s = 0.0
+        for b in range(cinv.shape[1]):
+            s += cinv[a, b] * rc[b]
+        yc[a] = s
 
 
 def preconditioner_operator(arrays: "PreconditionerArrays") -> LinearOperator:
@@ -301,6 +280,23 @@ def pcg(indptr, indices, data, b, x0, dinv, agg, cinv, rtol, maxiter):
     return x, its, np.sqrt(_dot(q, q)) / bnorm
 
 
+# below this many nonzeros ``conjugate_gradients`` runs on one numba thread
+# (``threads.one_thread_below``: a parallel block's wake-up costs more than it saves there).
+# Measured on two idle threads, ms per PPE solve, one thread / two: a/12 (194 000 nonzeros)
+# 2.56 / 3.25, a/19 (880 000) 16.6 / 14.5 (cProfile of the l = 2 drop, 2026-12-18): break-even
+# near 500 000.  The numbers do not depend on the count.
+PCG_PARALLEL_NONZEROS = 500_000
+
+
+def conjugate_gradients(indptr, indices, data, b, x0, M: "PreconditionerArrays", rtol: float, maxiter: int):
+    """``pcg`` for the CSR matrix (indptr, indices, data) with the preconditioner ``M``, on one
+    numba thread below PCG_PARALLEL_NONZEROS; returns pcg's (x, iterations or -1, residual)."""
+    with one_thread_below(len(data), PCG_PARALLEL_NONZEROS):
+        return pcg(
+            indptr, indices, data, b, x0, M.inverse_diagonal, M.aggregate, M.coarse_inverse, rtol, maxiter
+        )
+
+
 @dataclass(frozen=True)
 class PreconditionerArrays:
     """M^-1 = D^-1 + P A_c^-1 P^T as the arrays ``pcg`` applies: the inverse diagonal of A, the
@@ -312,7 +308,12 @@ class PreconditionerArrays:
 
     @classmethod
     def jacobi(cls, A: sp.csr_matrix) -> "PreconditionerArrays":
-        return cls(_inverse_diagonal(A), np.full(A.shape[0], -1, np.int64), np.zeros((0, 0)))
+        return cls.from_inverse_diagonal(_inverse_diagonal(A))
+
+    @classmethod
+    def from_inverse_diagonal(cls, dinv: np.ndarray) -> "PreconditionerArrays":
+        """Plain Jacobi from D^-1: no coarse part."""
+        return cls(dinv, np.full(dinv.shape[0], -1, np.int64), np.zeros((0, 0)))
 
 
 def _inverse_diagonal(A: sp.csr_matrix) -> np.ndarray:
@@ -405,10 +406,6 @@ class PPEPreconditioner:
         cs = self.coarse
         return PreconditionerArrays(_inverse_diagonal(A), cs.of_particle[particles], cs.inverse)
 
-    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> LinearOperator:
-        """M^-1 of ``arrays`` as a scipy LinearOperator (for a check, or scipy's solvers)."""
-        return preconditioner_operator(self.arrays(A, particles, x))
-
     def record(self, iterations: int) -> None:
         if not self._used:  # that solve was plain Jacobi
             return
@@ -427,9 +424,6 @@ class JacobiPreconditioner:
 
     def arrays(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> PreconditionerArrays:
         return PreconditionerArrays.jacobi(A)
-
-    def operator(self, A: sp.csr_matrix, particles: np.ndarray, x: np.ndarray) -> LinearOperator:
-        return preconditioner_operator(self.arrays(A, particles, x))
 
     def record(self, iterations: int) -> None:
         """Nothing to adapt."""

@@ -10,9 +10,9 @@
            lap P_i = rho/dt div u*_i  -  gamma rho/dt^2 (d_i - d0)/d0
        (the second term, gamma small, is the number-density correction of Tanaka &
        Masunaga 2010 that stops the slow volume drift of a divergence-only source),
-       solved by compiled conjugate gradients (``ppe.pcg``) with the two-level preconditioner of
-       ``ppe`` (or plain Jacobi, numerics.mps.ppe_preconditioner), warm started from
-       the previous pressure (see ``solve_ppe``)
+       solved by compiled conjugate gradients (``ppe.conjugate_gradients``) with the
+       two-level preconditioner of ``ppe`` (or plain Jacobi, numerics.mps.ppe_preconditioner),
+       warm started from the previous pressure (see ``solve_ppe``)
     5. u^{n+1} = u* - dt/rho grad P;  x^{n+1} = x^n + dt u^{n+1}
        (symplectic Euler: with pair forces that are central and antisymmetric the
        angular momentum is then conserved exactly by the update).
@@ -44,7 +44,7 @@ from .curvature import curvature_forms
 from .diagnostics import centroid
 from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from .parameters import MPSParameters
-from .ppe import PreconditionerArrays, pcg, ppe_preconditioners
+from .ppe import PreconditionerArrays, conjugate_gradients, ppe_preconditioners
 from .surface import detect_surface, outward_normals
 from .surface_mesh import spread_surface_forces, star_triangulation, vertex_areas_and_volume
 from .terms import pressure_gradients, viscosity_operators
@@ -65,13 +65,10 @@ SURFACE_OFFSET_DEGREE = 4
 # l = 2 drop no surface particle outside them
 SURFACE_CANDIDATE = 0.97
 SURFACE_FIT_MIN = 40
-# below these sizes the PPE's CG and its Dirichlet right-hand side run on one numba thread
-# (``threads.one_thread_below``: a parallel block's wake-up costs more than it saves there).
-# Measured on two idle threads, ms per call, one thread / two: pcg at a/12 (194 000 nonzeros)
-# 2.56 / 3.25 and at a/19 (880 000) 16.6 / 14.5; dirichlet_rhs at N = 7 216 0.21 / 0.38 and at
-# N = 28 704 1.25 / 1.03 (cProfile of the l = 2 drop, 2026-12-18): break-even near 500 000
-# nonzeros and 15 000 particles.  The numbers do not depend on the count.
-PCG_PARALLEL_NONZEROS = 500_000
+# below this particle count the PPE's Dirichlet right-hand side runs on one numba thread
+# (``threads.one_thread_below``, as CG below ``ppe.PCG_PARALLEL_NONZEROS``).  Measured on two
+# idle threads, ms per call, one thread / two: N = 7 216 0.21 / 0.38, N = 28 704 1.25 / 1.03
+# (cProfile of the l = 2 drop, 2026-12-18): break-even near 15 000.  No number depends on it.
 DIRICHLET_PARALLEL_PARTICLES = 15_000
 # a traction provider (see ``tractions``): (t, SurfacePoints) -> (prad (Ns,), tau (Ns, 3))
 TractionFn = Callable[[float, SurfacePoints], tuple[np.ndarray, np.ndarray]]
@@ -238,7 +235,7 @@ class MPSDrop:
             return measure[2]
         return self.surface_element_areas(points, self.surface_index)[1]
 
-    def _surface_geometry(self, sidx, normals0, nb: NeighbourList | None = None, number_density=None):
+    def _surface_geometry(self, sidx, normals0, nb: NeighbourList, number_density):
         """(kappa, normals, surface points) of the surface particles.  With surface tension the
         local surface fit gives the curvature (of the scene's curvature_form) and refined
         normals (``curvature``); without it no curvature is computed (only what the scene
@@ -247,15 +244,14 @@ class MPSDrop:
         surface at each particle's layer half thickness instead (``_surface_offset_geometry``)."""
         p = self.p
         if p.surface_tension_on:
+            # the surface pairs within the fit window, from the kept list (``neighbours``)
             window = p.curvature_radius_ratio * p.particle_spacing
-            pairs = None
-            if number_density is not None:  # the kept list of the surface pairs (``neighbours``)
-                candidates = number_density < SURFACE_CANDIDATE * self.d_lattice
-                pairs = self.surface_neighbour_search(self.x, sidx, candidates, window)
+            candidates = number_density < SURFACE_CANDIDATE * self.d_lattice
+            pairs = self.surface_neighbour_search(self.x, sidx, candidates, window)
             out = curvature_forms[p.curvature_form](
                 self.x[sidx], normals0, p.particle_spacing, p.curvature_radius_ratio, neighbours=pairs
             )
-            if p.boundary_pressure == "renormalised_free" and nb is not None and len(sidx) >= SURFACE_FIT_MIN:
+            if p.boundary_pressure == "renormalised_free" and len(sidx) >= SURFACE_FIT_MIN:
                 out = self._surface_offset_geometry(sidx, out, nb)
             return out
         return np.zeros(len(sidx)), normals0, self.x[sidx] + 0.5 * p.particle_spacing * normals0
@@ -351,7 +347,6 @@ class MPSDrop:
         areas = None
         stokes = p.air_drag is not None and p.air_drag[0] == "stokes"
         if (tractions is not None or stokes) and len(sidx) >= 4:
-            centre = centroid(self.x)
             areas, _ = self.surface_element_areas(points, sidx)
             tau = np.zeros((len(sidx), 3))
             if tractions is not None:
@@ -364,7 +359,7 @@ class MPSDrop:
                 prad = np.asarray(pr, float).reshape(len(sidx))
                 tau = tau + np.asarray(ta, float).reshape(len(sidx), 3)
             if stokes:
-                tau = tau + self._stokes_drag_traction(points, centre, p.air_drag[1])
+                tau = tau + self._stokes_drag_traction(points, p.air_drag[1])
             if np.any(tau):
                 forces = spread_surface_forces(
                     self.x,
@@ -442,12 +437,13 @@ class MPSDrop:
         self.t += dt
         self.steps += 1
 
-    def _stokes_drag_traction(self, points, centre, eta0):
+    def _stokes_drag_traction(self, points, eta0):
         """Stokes traction on a sphere translating with U and spinning with Omega:
-        -3 eta0 U / (2a) - 3 eta0 Omega x r_hat  (total 6 pi eta0 a U and 8 pi eta0 a^3 Omega)."""
+        -3 eta0 U / (2a) - 3 eta0 Omega x r_hat  (total 6 pi eta0 a U and 8 pi eta0 a^3 Omega),
+        r_hat from the centroid."""
         from .diagnostics import rigid_motion
 
-        U, Om = rigid_motion(self.x, self.u)
+        centre, U, Om = rigid_motion(self.x, self.u)
         a = (3 * self.n * self.p.particle_spacing**3 / (4 * math.pi)) ** (1 / 3)
         rhat = points - centre
         rhat /= np.linalg.norm(rhat, axis=1, keepdims=True)
@@ -456,9 +452,9 @@ class MPSDrop:
     def solve_ppe(self, geo: ParticleGeometry, ustar, psurf, dt):
         """Eq. (11) on the interior particles; returns the full pressure (surface rows = Dirichlet).
 
-        Compiled conjugate gradients (``ppe.pcg``), warm started from the previous pressure, preconditioned
-        by the scene's ppe_preconditioner (``ppe.ppe_preconditioners``): ``two_level``
-        (Jacobi + a coarse correction on 4 l0 aggregates, SPD, kept over several steps;
+        Compiled conjugate gradients (``ppe.conjugate_gradients``), warm started from the previous
+        pressure, preconditioned by the scene's ppe_preconditioner (``ppe.ppe_preconditioners``):
+        ``two_level`` (Jacobi + a coarse correction on 4 l0 aggregates, SPD, kept over several steps;
         plain Jacobi below 2 000 interior particles), whose iteration count does not grow
         with N as Jacobi's does (~N^(1/3)), or plain ``jacobi`` (the benchmark's reference).
         Returns (pressure, CG iterations, relative residual)."""
@@ -518,20 +514,9 @@ class MPSDrop:
         x0 = np.ascontiguousarray(guess[inner])
         bi = np.ascontiguousarray(b[inner])
         rtol = p.solver_rtol if rtol is None else rtol
-        M = system.M
-        with one_thread_below(A.nnz, PCG_PARALLEL_NONZEROS):
-            sol, its, res = pcg(
-                A.indptr,
-                A.indices,
-                A.data,
-                bi,
-                x0,
-                M.inverse_diagonal,
-                M.aggregate,
-                M.coarse_inverse,
-                rtol,
-                p.solver_maxiter,
-            )
+        sol, its, res = conjugate_gradients(
+            A.indptr, A.indices, A.data, bi, x0, system.M, rtol, p.solver_maxiter
+        )
         if its < 0 or not np.all(np.isfinite(sol)):
             raise FloatingPointError(
                 f"pressure Poisson solve did not converge in {p.solver_maxiter} iterations "

@@ -6,8 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from scipy.special import eval_legendre
 
-from levdrop.fluid.capillary import SurfaceOperator, surface_tension_schemes, viscous_substeps
+from levdrop.fluid.capillary import (
+    SurfaceOperator,
+    legendre_super_step,
+    surface_tension_schemes,
+    viscous_stages,
+)
 from levdrop.fluid.diagnostics import drop_diagnostics
 from levdrop.fluid.lattice import initial_particles
 from levdrop.fluid.parameters import MPSParameters, stability_limits
@@ -99,14 +105,60 @@ def test_semi_implicit_agrees_with_explicit_at_a_small_step():
     assert np.ptp(hs["explicit"]) > 0.05  # the mode moved: the comparison is not of two rests
 
 
-def test_semi_implicit_limits_and_viscous_substeps():
-    """No capillary or viscous limit on the semi-implicit step (the viscous term is sub-cycled
-    in steps of at most half its limit 0.2 l0^2 / nu); the explicit scheme keeps both."""
+def test_semi_implicit_limits_and_viscous_stages():
+    """No capillary or viscous limit on the semi-implicit step (the viscous term is a
+    Runge-Kutta-Legendre super-step whose s stages cover (s^2 + s)/2 Euler sub-steps of half
+    its limit 0.2 l0^2 / nu); the explicit scheme keeps both."""
     semi, expl = _drop(12, "semi_implicit"), _drop(12, "explicit")
     lim_s, lim_e = stability_limits(semi.p, 0.01), stability_limits(expl.p, 0.01)
     assert math.isinf(lim_s["capillary"]) and math.isinf(lim_s["viscous"])
     assert math.isfinite(lim_e["capillary"]) and math.isfinite(lim_e["viscous"])
     assert lim_s["advective"] == lim_e["advective"]
     visc = 0.2 * semi.p.particle_spacing**2 / semi.p.kinematic_viscosity
-    assert viscous_substeps(semi, 0.5 * visc) == 1
-    assert viscous_substeps(semi, 2.0 * visc) == 4
+    assert viscous_stages(semi, 0.5 * visc) == 1  # one Euler step of half the limit
+    assert viscous_stages(semi, 1.5 * visc) == 2  # 3 half-limit sub-steps: (4 + 2)/2 = 3
+    assert viscous_stages(semi, 2.0 * visc) == 3  # 4 sub-steps: 3 stages cover 6
+    assert viscous_stages(semi, 2.0e-4) == 3  # a/12, 0.2 ms: 5.8 sub-steps (6 before)
+
+
+@pytest.mark.parametrize("stages", [1, 2, 3, 5, 8])
+def test_legendre_super_step_is_the_legendre_polynomial_and_bounded_on_its_interval(stages):
+    """On a diagonal linear rate du/dt = lambda u the super-step multiplies each component by
+    P_s(1 + w dt lambda), w = 2/(s^2 + s) (Meyer, Balsara & Aslam 2014): compared with scipy's
+    Legendre polynomials to round-off (a three-term recurrence of s <= 8 terms of size <= 1,
+    so 1e-12), bounded by 1 over the whole stable interval dt lambda in [-(s^2 + s), 0], and
+    first order: 1 + z + O(z^2) for small z."""
+    dt = 1.0e-4
+    z = np.linspace(-(stages * stages + stages), 0.0, 401)
+    lam = z / dt
+    out = legendre_super_step(np.ones_like(z), dt, stages, lambda u: lam * u)
+    expected = eval_legendre(stages, 1.0 + 2.0 * z / (stages * stages + stages))
+    assert np.abs(out - expected).max() < 1e-12
+    assert np.abs(out).max() <= 1.0 + 1e-12
+    small = np.array([-1e-4])
+    r = legendre_super_step(np.ones(1), dt, stages, lambda u: (small / dt) * u)
+    assert abs(r[0] - (1.0 + small[0])) < 1e-7  # the z^2 term, < 1e-8 x its coefficient <= 1/2
+
+
+def test_viscous_super_step_dissipates_noise_at_a_large_step():
+    """The drop's own viscosity operator (central pair forces: its kinetic energy form is
+    -sum of squares, dissipative) on a random velocity field, a/8 at dt = 16x its viscous
+    limit (2.5 ms: 32 Euler sub-steps of half the limit), in the 8 stages ``viscous_stages``
+    picks: over 20 repeated super-steps the kinetic energy falls every step (an unstable
+    integration makes the shortest modes grow by |P_s| > 1 within a few steps: measured, with
+    6 stages the energy grows 1e18-fold in 20 steps, with 4 3 500-fold in the first), and by
+    more than half overall (the noise is short waves, damped at nu k^2 ~ 1e4 /s)."""
+    drop = _drop(8, "semi_implicit", eps=0.0)
+    geo = drop.geometry()
+    rng = np.random.default_rng(7)
+    drop.u = rng.standard_normal(drop.x.shape) * 1e-3
+    visc = 0.2 * drop.p.particle_spacing**2 / drop.p.kinematic_viscosity
+    dt = 16.0 * visc
+    stages = viscous_stages(drop, dt)
+    assert stages == 8  # (64 + 8)/2 = 36 >= 32 > (49 + 7)/2
+    energy = [float((drop.u**2).sum())]
+    for _ in range(20):
+        drop.u = drop.u + dt * drop._super_stepped_viscous_acceleration(dt, geo, stages)
+        energy.append(float((drop.u**2).sum()))
+    assert all(b < a for a, b in zip(energy, energy[1:]))
+    assert energy[-1] < 0.5 * energy[0]

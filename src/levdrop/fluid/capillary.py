@@ -53,16 +53,29 @@ since their implicit term is O(s) small), followed by the interior pressure that
 largest surface pressure (0.013 Pa at a = 1 mm, 1e-3 of the l = 2 mode's pressure swing at
 eps = 0.05); 1-2 updates at dt = 0.1-0.2 ms.
 
-The viscous term of eq. (10) is explicit in both; ``semi_implicit`` sub-cycles it within the
-step (``viscous_substeps``: explicit sub-steps no longer than half the viscous limit
-0.2 l0^2 / nu, on the positions of the step), so that the step is set by the advective limit
-and the coupling interval, not by the viscous limit (69 us at a/12, measured unstable at
-1.0x, stable at 0.75x).
+The viscous term of eq. (10) is explicit in both; ``semi_implicit`` integrates it over the
+step by an explicit super-step (``viscous_stages``, on the positions of the step), so that the
+step is set by the advective limit and the coupling interval, not by the viscous limit
+(0.2 l0^2 / nu = 69 us at a/12, measured unstable at 1.0x, stable at 0.75x).  On the frozen
+positions du/dt = nu L u is linear (L the viscosity operator, its spectrum real and <= 0), and
+the first-order Runge-Kutta-Legendre method of Meyer, Balsara & Aslam (2014, JCP 257, eqs.
+(7)-(9)) takes the whole step in s stages (s evaluations of L):
+
+    Y_0 = u,  Y_1 = Y_0 + w dt F(Y_0),  Y_j = mu_j Y_{j-1} + nu_j Y_{j-2} + mu_j w dt F(Y_{j-1}),
+    mu_j = (2j - 1)/j,  nu_j = (1 - j)/j,  w = 2 / (s^2 + s),  F = nu L,
+
+whose amplification factor is the Legendre polynomial P_s(1 + w z), z = dt lambda: |P_s| <= 1
+for z in [-(s^2 + s), 0], i.e. stable up to (s^2 + s)/2 forward-Euler limits, against s for s
+Euler sub-steps.  The stages are chosen with the same margin the Euler sub-steps had (each no
+longer than half the limit, VISCOUS_SUBSTEP_FRACTION): (s^2 + s)/2 >= dt / (0.5 x 0.2 l0^2 /
+nu).  At a/12 and dt = 0.2 ms that is 3 stages instead of 6 sub-steps.  Like the sub-steps
+it is first order (R(z) = 1 + z + (s - 1)(s + 2) / (4 s (s + 1)) z^2, against 1/2 exactly);
+for the l = 2 mode's boundary layer, z ~ omega dt = 0.12 at 0.2 ms, the second-order term is
+a 3 % error of a 12 % per-step decrement of those short modes only.
 """
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -70,7 +83,7 @@ import scipy.sparse as sp
 from numba import njit, prange
 
 from . import operators as ops
-from .neighbours import neighbour_list
+from .neighbours import NeighbourList, neighbour_list
 from .ppe import PreconditionerArrays, conjugate_gradients
 from .registry import Registry
 
@@ -84,7 +97,8 @@ IMPLICIT_WEIGHT = 0.5
 # the fixed point stops at this fraction of the largest surface pressure
 RESIDUAL_TOLERANCE = 1.0e-4
 MAX_UPDATES = 12
-# explicit viscous sub-steps of semi_implicit: at most this fraction of 0.2 l0^2 / nu
+# the margin of semi_implicit's viscous super-step: its stages are chosen as if each were an
+# Euler sub-step of at most this fraction of 0.2 l0^2 / nu (module docstring)
 VISCOUS_SUBSTEP_FRACTION = 0.5
 
 # (drop, geometry, u*, Dirichlet surface pressure without the implicit part (N,), dt)
@@ -142,10 +156,17 @@ class SurfaceOperator:
     so the compiled conjugate gradients solve it (``ppe.conjugate_gradients``, Jacobi; ~0.1 ms at Ns = 1 400,
     where a sparse LU of M took ~40 ms)."""
 
-    def __init__(self, xs, normals, spacing: float, radius_ratio: float):
+    def __init__(self, xs, normals, spacing: float, radius_ratio: float, pairs: NeighbourList | None = None):
+        """``pairs``: the pairs of ``xs`` within the window radius_ratio x spacing when the caller
+        has them (``ParticleGeometry.surface_pairs``, exactly this search's result); else searched."""
         xs = np.ascontiguousarray(xs, dtype=np.float64)
         radius = radius_ratio * spacing
-        nb = neighbour_list(xs, radius)
+        nb = neighbour_list(xs, radius) if pairs is None else pairs
+        if nb.radius != radius or len(nb.ptr) != len(xs) + 1:
+            raise ValueError(
+                f"surface pairs for radius {nb.radius:g} and {len(nb.ptr) - 1} points, "
+                f"not {radius:g} and {len(xs)}"
+            )
         self.indptr, self.cols, self.vals, m2 = _graph_laplacian_rows(
             xs, np.ascontiguousarray(normals, dtype=np.float64), nb.ptr, nb.idx, radius
         )
@@ -216,13 +237,30 @@ def _normal_gradient(drop: MPSDrop, geo: ParticleGeometry, areas):
     return surface_only
 
 
-def viscous_substeps(drop: MPSDrop, dt: float) -> int:
-    """Explicit viscous sub-steps of one step of ``semi_implicit`` (module docstring)."""
+def viscous_stages(drop: MPSDrop, dt: float) -> int:
+    """Stages s of ``semi_implicit``'s viscous super-step over dt (module docstring): the fewest
+    with (s^2 + s)/2 >= dt / (VISCOUS_SUBSTEP_FRACTION x 0.2 l0^2 / nu); 1 is one Euler step."""
     p = drop.p
     if not (p.viscosity_on and p.kinematic_viscosity > 0):
         return 1
     limit = 0.2 * p.particle_spacing**2 / p.kinematic_viscosity
-    return max(1, math.ceil(dt / (VISCOUS_SUBSTEP_FRACTION * limit) - 1e-9))
+    euler_steps = dt / (VISCOUS_SUBSTEP_FRACTION * limit)
+    s = 1
+    while s * (s + 1) / 2 < euler_steps * (1.0 - 1e-9):
+        s += 1
+    return s
+
+
+def legendre_super_step(u: np.ndarray, dt: float, stages: int, rate) -> np.ndarray:
+    """u after dt of du/dt = rate(u) (linear, spectrum on the negative real axis) by the
+    first-order Runge-Kutta-Legendre method in ``stages`` stages (Meyer, Balsara & Aslam 2014;
+    module docstring); one stage is forward Euler."""
+    w = 2.0 / (stages * stages + stages)
+    before, now = u, u + (w * dt) * rate(u)
+    for j in range(2, stages + 1):
+        mu = (2.0 * j - 1.0) / j
+        before, now = now, mu * now + ((1.0 - j) / j) * before + (mu * w * dt) * rate(now)
+    return now
 
 
 @surface_tension_schemes.register("semi_implicit")
@@ -242,7 +280,9 @@ def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, p
         start[sidx] += last[sidx]
     pres, its, res = drop.solve_ppe_system(system, start, drop.pressure_guess())
     normals = geo.normals
-    L = SurfaceOperator(drop.x[sidx], normals, p.particle_spacing, p.curvature_radius_ratio)
+    L = SurfaceOperator(
+        drop.x[sidx], normals, p.particle_spacing, p.curvature_radius_ratio, pairs=geo.surface_pairs
+    )
     un_old = np.einsum("ij,ij->i", drop.u[sidx], normals)
     un_star = np.einsum("ij,ij->i", ustar[sidx], normals)
     coef = DIM / drop.d_lattice

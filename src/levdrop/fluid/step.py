@@ -39,7 +39,7 @@ from ..geometry import SurfacePoints
 from ..threads import one_thread_below, serial_blas
 from ..timing import StageTimer
 from . import operators as ops
-from .capillary import surface_tension_schemes, viscous_substeps
+from .capillary import legendre_super_step, surface_tension_schemes, viscous_stages
 from .curvature import curvature_forms
 from .diagnostics import centroid
 from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
@@ -90,6 +90,10 @@ class ParticleGeometry:
     curvature: np.ndarray  # (Ns,) mean curvature kappa (zero without surface tension)
     normals: np.ndarray  # (Ns, 3) outward normals
     surface_points: np.ndarray  # (Ns, 3) points on the fluid surface
+    # the pairs of surface particles (numbered 0..Ns-1) closer than the curvature's fit window,
+    # exactly ``neighbour_list(x[surface_index], window)`` (None without surface tension): the
+    # curvature and the semi-implicit surface operator (``capillary.SurfaceOperator``) read them
+    surface_pairs: NeighbourList | None = None
 
 
 @dataclass
@@ -202,8 +206,8 @@ class MPSDrop:
             normals0 = outward_normals(dvec[sidx])
         # without surface tension no curvature is computed, and no curvature stage recorded
         with timer.stage("curvature") if p.surface_tension_on else contextlib.nullcontext():
-            kappa, normals, points = self._surface_geometry(sidx, normals0, nb, d)
-        return ParticleGeometry(nb, weights, d, dvec, m2, surf, sidx, kappa, normals, points)
+            kappa, normals, points, pairs = self._surface_geometry(sidx, normals0, nb, d)
+        return ParticleGeometry(nb, weights, d, dvec, m2, surf, sidx, kappa, normals, points, pairs)
 
     def surface_element_areas(self, points, sidx):
         """Area elements of the surface points and the enclosed volume, the triangulation
@@ -236,7 +240,7 @@ class MPSDrop:
         return self.surface_element_areas(points, self.surface_index)[1]
 
     def _surface_geometry(self, sidx, normals0, nb: NeighbourList, number_density):
-        """(kappa, normals, surface points) of the surface particles.  With surface tension the
+        """(kappa, normals, surface points, surface pairs) of the surface particles.  With surface tension the
         local surface fit gives the curvature (of the scene's curvature_form) and refined
         normals (``curvature``); without it no curvature is computed (only what the scene
         needs runs): the normals are the deficiency-vector normals and the surface points
@@ -253,8 +257,8 @@ class MPSDrop:
             )
             if p.boundary_pressure == "renormalised_free" and len(sidx) >= SURFACE_FIT_MIN:
                 out = self._surface_offset_geometry(sidx, out, nb)
-            return out
-        return np.zeros(len(sidx)), normals0, self.x[sidx] + 0.5 * p.particle_spacing * normals0
+            return (*out, pairs)
+        return np.zeros(len(sidx)), normals0, self.x[sidx] + 0.5 * p.particle_spacing * normals0, None
 
     def _surface_offset_geometry(self, sidx, geometry, nb: NeighbourList):
         """(kappa, normals, surface points) with the fluid surface at a distance h_i from each
@@ -338,11 +342,11 @@ class MPSDrop:
         acc = np.zeros_like(self.u)
         acc += np.asarray(p.gravity)
         if p.viscosity_on and p.kinematic_viscosity > 0:
-            n_visc = viscous_substeps(self, dt) if p.surface_tension_scheme == "semi_implicit" else 1
-            if n_visc == 1:
+            stages = viscous_stages(self, dt) if p.surface_tension_scheme == "semi_implicit" else 1
+            if stages == 1:
                 acc += p.kinematic_viscosity * viscosity_operators[p.viscosity_operator](self, geo)
             else:
-                acc += self._subcycled_viscous_acceleration(dt, geo, n_visc)
+                acc += self._super_stepped_viscous_acceleration(dt, geo, stages)
         prad = np.zeros(len(sidx))
         areas = None
         stokes = p.air_drag is not None and p.air_drag[0] == "stokes"
@@ -376,18 +380,19 @@ class MPSDrop:
             acc -= p.air_drag[1] * self.u
         return self.u + dt * acc, prad, areas
 
-    def _subcycled_viscous_acceleration(self, dt, geo: ParticleGeometry, n_visc: int) -> np.ndarray:
-        """(u_v - u^n) / dt after n_visc explicit sub-steps dt/n_visc of du/dt = nu lap u on the
-        positions of the step (``capillary.viscous_substeps``)."""
+    def _super_stepped_viscous_acceleration(self, dt, geo: ParticleGeometry, stages: int) -> np.ndarray:
+        """(u_v - u^n) / dt, u_v the velocity after dt of du/dt = nu lap u on the positions of the
+        step, by ``capillary.legendre_super_step`` in ``stages`` stages (``capillary.viscous_stages``)."""
         p = self.p
         u0 = self.u
-        h = dt / n_visc
+        operator = viscosity_operators[p.viscosity_operator]
+
+        def rate(u):
+            self.u = u  # the viscosity operators read the drop's velocity
+            return p.kinematic_viscosity * operator(self, geo)
+
         try:
-            for _ in range(n_visc):
-                self.u = self.u + h * p.kinematic_viscosity * viscosity_operators[p.viscosity_operator](
-                    self, geo
-                )
-            return (self.u - u0) / dt
+            return (legendre_super_step(u0, dt, stages, rate) - u0) / dt
         finally:
             self.u = u0
 

@@ -186,8 +186,8 @@ properties:
           # how sigma kappa enters the PPE: the curvature of the step's start positions
           # (explicit, the article's; capillary limit on the step), or with the linearised
           # increment of the positions the step moves to (semi_implicit: no capillary limit,
-          # the viscous term sub-cycled; the step is set by the advective limit and the
-          # coupling interval); fluid/capillary.py, paper/mps.md section 6
+          # the viscous term a Runge-Kutta-Legendre super-step; the step is set by the
+          # advective limit and the coupling interval); fluid/capillary.py, paper/mps.md section 6
           surface_tension_scheme: {enum: [explicit, semi_implicit], default: explicit}
           # Verlet skin of the neighbour list, as a fraction of the influence radius: the list
           # is kept at r_e (1 + skin) and searched afresh only when particles have moved

@@ -41,6 +41,19 @@ DIM = 3
 # The same arithmetic, so the same numbers bit for bit; measured at a/12 (one thread, the MPS
 # step's pair kernels, best of 50 calls each): 20.5 -> 18.6 ms in all.
 
+# The sums over a neighbour row may be re-associated (and a * b + c fused) where that lets LLVM
+# vectorise them (AVX-512 gathers over the row): as the acoustic field kernels do
+# (``acoustics.green``).  The order is fixed by the compiled code and by the row alone, not by
+# the thread count, so runs stay deterministic; the numbers move at round-off (1e-16 relative
+# per kernel).  No 'nnan'/'ninf': the finiteness checks still see a NaN.  Used only where it
+# was measured to pay (a/12, best of 5 x 100 calls, 2026-12-18, one / two threads, ms):
+# viscous_central 0.94 / 1.01 -> 0.67 / 0.58, pressure_gradient_normal_boundary 1.10 / 0.87 ->
+# 0.62 / 0.57, the PPE matrix-vector product (``ppe._matvec``) 0.154 -> 0.082 on one thread;
+# not where it did not (the filter of the Verlet list and its kernel sums, the PPE assembly,
+# the curvature fit on two threads, the Dirichlet right-hand side), nor where a kernel promises
+# another's numbers bit for bit (``ppe_matrix_divergence``), nor in any distance test.
+REASSOCIATED_SUMS = {"contract", "reassoc", "nsz"}  # a set: numba takes no frozenset
+
 
 @njit(cache=True, inline="always")
 def weight(r, re):
@@ -118,7 +131,7 @@ def divergence(x, u, ptr, idx, re, coef):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=REASSOCIATED_SUMS)
 def viscous_central(x, u, ptr, idx, pw, a_loc):
     """sum_j (A_i + A_j)/2 w (u_ij . e_ij) e_ij : central pair forces (times nu -> acceleration);
     ``pw`` the pairs' weights (``pair_weights``)."""
@@ -203,7 +216,7 @@ def pressure_gradient_conservative(x, p, p0, surface, ptr, idx, re, coef):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=REASSOCIATED_SUMS)
 def pressure_gradient_normal_boundary(x, p, p0, surface, normals, beta, p_ref, ptr, idx, pw, coef):
     """grad P_i as ``pressure_gradient_conservative``, with the surface particles'
     boundary term along their fitted outward normal n_i.

@@ -44,6 +44,7 @@ from numba import njit, prange
 from scipy.sparse.linalg import LinearOperator, splu
 
 from ..threads import one_thread_below, serial_blas
+from .operators import REASSOCIATED_SUMS
 from .registry import Registry
 
 # the largest aggregate count whose coarse inverse is kept dense (``CoarseSpace``; 32 MB)
@@ -144,7 +145,7 @@ def galerkin_coarse(indptr, indices, data, agg, mc):
     return cptr, cols, vals
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=REASSOCIATED_SUMS)
 def _matvec(indptr, indices, data, v, out):
     """out = A v for CSR A, rows in parallel (each row's sum in its own order: deterministic).
     Unsigned subscripts as in ``operators`` (no wrap-around guard in the inner loop): with the
@@ -158,12 +159,13 @@ def _matvec(indptr, indices, data, v, out):
         out[r] = s
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=REASSOCIATED_SUMS)
 def _dot(a, b):
     """sum a_i b_i in four interleaved partial sums, added in a fixed order: a serial sum is one
-    chain of dependent additions (the compiler may not reorder it); four chains take 2.2 us
-    against 3.5 us for 5 556 entries (the a/12 PPE; best of 5 x 20 000 calls from Python, three
-    rounds), and the order depends on the length only, not on the thread count."""
+    chain of dependent additions; four chains took 2.2 us against 3.5 us for 5 556 entries (the
+    a/12 PPE; best of 5 x 20 000 calls from Python, three rounds), before the re-association
+    (``operators.REASSOCIATED_SUMS``) let the compiler vectorise the chains as well.  The order
+    depends on the length only, not on the thread count."""
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
@@ -226,7 +228,7 @@ def apply_preconditioner(arrays: "PreconditionerArrays", r: np.ndarray) -> np.nd
     return z
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=REASSOCIATED_SUMS)
 def pcg(indptr, indices, data, b, x0, dinv, agg, cinv, rtol, maxiter):
     """Preconditioned conjugate gradients (Hestenes & Stiefel 1952; the recurrence of scipy's
     ``cg``) for the SPD CSR matrix A, stopping at |r| <= rtol |b|, compiled: no Python between

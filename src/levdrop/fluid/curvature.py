@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from .neighbours import NeighbourList, neighbour_list
+from .operators import REASSOCIATED_SUMS
 from .registry import Registry
 
 # the mean-curvature forms by name (scene key numerics.mps.curvature_form):
@@ -60,14 +61,17 @@ def _frame(n, t1, t2):
     t2[2] = n[0] * t1[1] - n[1] * t1[0]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=REASSOCIATED_SUMS)
 def _fit(xs, i, rows, n, radius, quartic, scale, t1, t2, weight, basis, height, mat, rhs, out):
     """One weighted least-squares height fit around particle i in the frame (t1, t2, n): the
     coefficients into ``out`` (NaN where the window holds too few points).  Scratch, sized by
     the caller (``_curvature``, once per block of particles): weight, height (>= len(rows) + 1),
-    basis (>= len(rows) + 1, 7), mat (nb, nb), rhs (nb,).  The points in the window are gathered
-    first and each entry of the normal equations is then one sum in a register, over the points
-    in window order: the same products in the same order as accumulating point by point."""
+    basis (7, >= len(rows) + 1), mat (nb, nb), rhs (nb,).  The points in the window are gathered
+    first, each basis function a contiguous row, and each entry of the normal equations is then
+    one re-associated sum (``operators.REASSOCIATED_SUMS``) that the compiler vectorises over the
+    points: at a/12 (1 660 surface particles; best of 5 x 50 calls, 2026-12-18) ``_curvature``
+    took 2.87 -> 2.09 ms on one thread and 1.64 -> 1.27 ms on two against the point-major layout
+    summed in window order; kappa moved by 1e-15 relative."""
     _frame(n, t1, t2)
     nb = 7 if quartic else 6
     k = 0
@@ -84,15 +88,15 @@ def _fit(xs, i, rows, n, radius, quartic, scale, t1, t2, weight, basis, height, 
         xi = (dx * t1[0] + dy * t1[1] + dz * t1[2]) / scale
         et = (dx * t2[0] + dy * t2[1] + dz * t2[2]) / scale
         height[k] = (dx * n[0] + dy * n[1] + dz * n[2]) / scale
-        basis[k, 0] = 1.0
-        basis[k, 1] = xi
-        basis[k, 2] = et
-        basis[k, 3] = 0.5 * xi * xi
-        basis[k, 4] = xi * et
-        basis[k, 5] = 0.5 * et * et
+        basis[0, k] = 1.0
+        basis[1, k] = xi
+        basis[2, k] = et
+        basis[3, k] = 0.5 * xi * xi
+        basis[4, k] = xi * et
+        basis[5, k] = 0.5 * et * et
         if quartic:
             rr = xi * xi + et * et
-            basis[k, 6] = rr * rr
+            basis[6, k] = rr * rr
         k += 1
     out[:] = np.nan
     if k < nb + 2:
@@ -101,12 +105,12 @@ def _fit(xs, i, rows, n, radius, quartic, scale, t1, t2, weight, basis, height, 
     for a in range(nb):
         r = 0.0
         for q in range(k):
-            r += (weight[q] * basis[q, a]) * height[q]
+            r += (weight[q] * basis[a, q]) * height[q]
         rhs[a] = r
         for b in range(a, nb):
             s = 0.0
             for q in range(k):
-                s += (weight[q] * basis[q, a]) * basis[q, b]
+                s += (weight[q] * basis[a, q]) * basis[b, q]
             mat[a, b] = s
     for a in range(nb):
         for b in range(a):
@@ -153,7 +157,7 @@ def _solve_small(mat, rhs, out):
         out[k] = s / mat[k, k]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=REASSOCIATED_SUMS)
 def _kernel_mean_curvature(xs, i, rows, n, t1, t2, radius, c, scale, fit_mean):
     """Mean curvature k1 + k2 of the centre surface at particle i in Laplacian form.
 
@@ -218,7 +222,7 @@ def _kernel_mean_curvature(xs, i, rows, n, t1, t2, radius, c, scale, fit_mean):
 CURVATURE_BLOCK = 64
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=REASSOCIATED_SUMS)
 def _curvature(xs, normals0, ptr, idx, radius, h, quartic, scale, kernel_form):
     ns = xs.shape[0]
     kappa = np.full(ns, np.nan)
@@ -234,7 +238,7 @@ def _curvature(xs, normals0, ptr, idx, radius, h, quartic, scale, kernel_form):
         t2 = np.empty(3)
         weight = np.empty(longest + 1)
         height = np.empty(longest + 1)
-        basis = np.empty((longest + 1, 7))
+        basis = np.empty((7, longest + 1))
         mat = np.empty((nb, nb))
         rhs = np.empty(nb)
         c = np.empty(nb)

@@ -48,10 +48,11 @@ DIM = 3
 # per kernel).  No 'nnan'/'ninf': the finiteness checks still see a NaN.  Used only where it
 # was measured to pay (a/12, best of 5 x 100 calls, 2026-12-18, one / two threads, ms):
 # viscous_central 0.94 / 1.01 -> 0.67 / 0.58, pressure_gradient_normal_boundary 1.10 / 0.87 ->
-# 0.62 / 0.57, the PPE matrix-vector product (``ppe._matvec``) 0.154 -> 0.082 on one thread;
-# not where it did not (the filter of the Verlet list and its kernel sums, the PPE assembly,
-# the curvature fit on two threads, the Dirichlet right-hand side), nor where a kernel promises
-# another's numbers bit for bit (``ppe_matrix_divergence``), nor in any distance test.
+# 0.62 / 0.57, the PPE matrix-vector product (``ppe._matvec``) 0.154 -> 0.082 on one thread,
+# the curvature fit with its basis stored function-major (``curvature._fit``) 1.64 -> 1.27 on
+# two; not where it did not (the filter of the Verlet list and its kernel sums, the PPE
+# assembly, the Dirichlet right-hand side), nor where a kernel promises another's numbers bit
+# for bit (``ppe_matrix_divergence``), nor in any distance test.
 REASSOCIATED_SUMS = {"contract", "reassoc", "nsz"}  # a set: numba takes no frozenset
 
 

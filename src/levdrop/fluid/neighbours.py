@@ -253,12 +253,15 @@ def _filter_sums(x, ptr, idx, r2, re):
     return cnt, tmp, wtmp, d, dvec, m2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _compact(ptr, tmp, optr, oidx):
     """Each row's kept entries of ``tmp`` (row i from ptr[i]) into the compact rows of ``optr``:
-    the neighbour indices, or a per-pair value (the weights of ``_filter_sums``)."""
+    the neighbour indices, or a per-pair value (the weights of ``_filter_sums``).  Serial: a
+    copy of ~1-2 MB, which the second thread's wake-up does not pay for (a/12, 244 992 pairs,
+    best of 5 x 200 calls, 2026-12-18: the indices 113-119 us on two threads, 58-61 us on one;
+    the weights 180-201 against 170-174 us)."""
     n = optr.shape[0] - 1
-    for i in prange(n):
+    for i in range(n):
         # unsigned subscripts (``operators``: no wrap-around guard in the loop), 4x faster
         a = np.uintp(ptr[i])
         b = np.uintp(optr[i])

@@ -13,7 +13,8 @@ that does not converge) or the drop leaves the window of H in [0.5, 2].  For eac
 spacing the table gives the largest stable factor of those tried and the first unstable one
 (factors are tried in increasing order and a scheme stops at its first failure).  At a/12
 the explicit viscous limit 0.2 l0^2 / nu is 1.62x the capillary one: an explicit step fails
-there too (the semi-implicit scheme sub-cycles its viscous term).
+there too (the semi-implicit scheme takes its viscous term in a Runge-Kutta-Legendre
+super-step, ``fluid.capillary``).
 """
 
 from __future__ import annotations

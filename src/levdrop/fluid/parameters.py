@@ -92,8 +92,9 @@ def stability_limits(p: MPSParameters, umax: float) -> dict[str, float]:
     """Explicit-step limits (STUDY section 5): advective CFL 0.2 l0/u, viscous 0.2 l0^2/nu,
     capillary sqrt(rho l0^3 / (2 pi sigma)).  A missing physics gives +inf."""
     l0 = p.particle_spacing
-    # the semi-implicit surface tension has no capillary limit and sub-cycles the viscous term
-    # (``capillary``): only the advective limit (and the coupling interval) sets its step
+    # the semi-implicit surface tension has no capillary limit and integrates the viscous term
+    # by a super-step (``capillary``): only the advective limit (and the coupling interval)
+    # sets its step
     semi = p.surface_tension_scheme == "semi_implicit"
     viscous = p.viscosity_on and p.kinematic_viscosity > 0 and not semi
     capillary = p.surface_tension_on and p.surface_tension > 0 and not semi

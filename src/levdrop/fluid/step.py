@@ -41,7 +41,7 @@ from ..timing import StageTimer
 from . import operators as ops
 from .capillary import legendre_super_step, surface_tension_schemes, viscous_stages
 from .curvature import curvature_forms
-from .diagnostics import centroid
+from .diagnostics import centroid, rigid_motion
 from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from .parameters import MPSParameters
 from .ppe import PreconditionerArrays, conjugate_gradients, ppe_preconditioners
@@ -446,8 +446,6 @@ class MPSDrop:
         """Stokes traction on a sphere translating with U and spinning with Omega:
         -3 eta0 U / (2a) - 3 eta0 Omega x r_hat  (total 6 pi eta0 a U and 8 pi eta0 a^3 Omega),
         r_hat from the centroid."""
-        from .diagnostics import rigid_motion
-
         centre, U, Om = rigid_motion(self.x, self.u)
         a = (3 * self.n * self.p.particle_spacing**3 / (4 * math.pi)) ** (1 / 3)
         rhat = points - centre

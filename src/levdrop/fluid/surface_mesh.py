@@ -91,62 +91,77 @@ def spread_surface_forces(x, surf_idx, points, forces, ptr, idx, re):
     w(r_ij) and omega_i = w(l0/2) so the weight stays mostly on i itself: (alpha, beta)
     solves M c = e_1 with the weighted moment matrix M = sum_j omega_j v_j v_j^T,
     v_j = (1, x_j - s_k), symmetric positive definite for >= 4 neighbours not in a plane
-    (a Cholesky solve; the loop allocates nothing, a coupled run calls it every sub-step).
+    (a Cholesky solve).  The shares phi of every surface point are computed in parallel
+    (``_spread_shares``); they are added here serially, since a particle receives forces from
+    several surface points (a fixed order of sums).
     """
     n = x.shape[0]
     out = np.zeros((n, 3))
     ns = surf_idx.shape[0]
-    coeffs, singular = _spread_coefficients(x, surf_idx, points, ptr, idx, re)
+    # each surface point's shares, one per particle of its neighbourhood (i itself first)
+    start = np.empty(ns + 1, np.int64)
+    start[0] = 0
+    for k in range(ns):
+        start[k + 1] = start[k] + ptr[surf_idx[k] + 1] - ptr[surf_idx[k]] + 1
+    shares, singular = _spread_shares(x, surf_idx, points, ptr, idx, re, start)
     if singular:
         raise np.linalg.LinAlgError("spread_surface_forces: a surface particle's moment matrix is singular")
-    # serial: a particle receives forces from several surface particles (a fixed order of sums)
     for k in range(ns):
         i = surf_idx[k]
-        cnt = ptr[i + 1] - ptr[i] + 1
-        for q in range(cnt):
+        for q in range(start[k + 1] - start[k]):
             j = i if q == 0 else idx[ptr[i] + q - 1]
-            phi = _spread_weight(x, i, j, re, q) * (
-                coeffs[k, 0]
-                + coeffs[k, 1] * (x[j, 0] - points[k, 0])
-                + coeffs[k, 2] * (x[j, 1] - points[k, 1])
-                + coeffs[k, 3] * (x[j, 2] - points[k, 2])
-            )
+            phi = shares[start[k] + q]
             for a in range(3):
                 out[j, a] += phi * forces[k, a]
     return out
 
 
+# surface points per parallel block of ``_spread_shares`` (each block allocates its scratch once)
+SPREAD_BLOCK = 64
+
+
 @njit(cache=True, parallel=True)
-def _spread_coefficients(x, surf_idx, points, ptr, idx, re):
-    """(alpha, beta) of every surface point (``spread_surface_forces``), in parallel: each is its
-    own 4 x 4 solve, the costly part of the spreading (a spreading at a/12 took ~1.0 ms serial,
-    ~0.7 ms with this on two threads; its sums agree with the serial loop's to round-off, 1e-15
-    relative, not bit for bit).  Returns (coefficients (Ns, 4), whether a matrix was singular)."""
+def _spread_shares(x, surf_idx, points, ptr, idx, re, start):
+    """The shares phi_j of every surface point k (``spread_surface_forces``), from start[k] on,
+    in parallel over blocks of surface points: each is its own 4 x 4 solve, the costly part of
+    the spreading (a spreading at a/12 took ~1.0 ms serial, ~0.7 ms with the solves on two
+    threads; its sums agree with the serial loop's to round-off, 1e-15 relative, not bit for
+    bit).  Returns (shares, whether a moment matrix was singular)."""
     ns = surf_idx.shape[0]
-    coeffs = np.zeros((ns, 4))
+    shares = np.empty(start[ns])
     bad = np.zeros(ns, np.bool_)
-    for k in prange(ns):
-        m = np.zeros((4, 4))
-        v = np.zeros(4)
-        c = np.zeros(4)
-        i = surf_idx[k]
-        cnt = ptr[i + 1] - ptr[i] + 1
-        for q in range(cnt):
-            j = i if q == 0 else idx[ptr[i] + q - 1]
-            om = _spread_weight(x, i, j, re, q)
-            v[0] = 1.0
-            v[1] = x[j, 0] - points[k, 0]
-            v[2] = x[j, 1] - points[k, 1]
-            v[3] = x[j, 2] - points[k, 2]
-            for a in range(4):
-                for b in range(a + 1):
-                    m[a, b] += om * v[a] * v[b]
-        if _cholesky_solve_e1(m, c):
-            for a in range(4):
-                coeffs[k, a] = c[a]
-        else:
-            bad[k] = True
-    return coeffs, bad.any()
+    for blk in prange((ns + SPREAD_BLOCK - 1) // SPREAD_BLOCK):
+        m = np.empty((4, 4))
+        v = np.empty(4)
+        c = np.empty(4)
+        for k in range(blk * SPREAD_BLOCK, min(ns, (blk + 1) * SPREAD_BLOCK)):
+            m[:, :] = 0.0
+            i = surf_idx[k]
+            o = start[k]
+            cnt = start[k + 1] - o
+            for q in range(cnt):
+                j = i if q == 0 else idx[ptr[i] + q - 1]
+                om = _spread_weight(x, i, j, re, q)
+                shares[o + q] = om
+                v[0] = 1.0
+                v[1] = x[j, 0] - points[k, 0]
+                v[2] = x[j, 1] - points[k, 1]
+                v[3] = x[j, 2] - points[k, 2]
+                for a in range(4):
+                    for b in range(a + 1):
+                        m[a, b] += om * v[a] * v[b]
+            if not _cholesky_solve_e1(m, c):
+                bad[k] = True
+                continue
+            for q in range(cnt):
+                j = i if q == 0 else idx[ptr[i] + q - 1]
+                shares[o + q] = shares[o + q] * (
+                    c[0]
+                    + c[1] * (x[j, 0] - points[k, 0])
+                    + c[2] * (x[j, 1] - points[k, 1])
+                    + c[3] * (x[j, 2] - points[k, 2])
+                )
+    return shares, bad.any()
 
 
 @njit(inline="always", cache=True)

@@ -233,6 +233,29 @@ def test_ppe_solve_matches_direct_solve(kind):
     assert kind == "jacobi" or drop.preconditioner.builds == 1  # the coarse correction was in use
 
 
+def test_the_default_solver_tolerance_moves_a_step_far_less_than_the_flow():
+    """The default CG tolerance (1e-6, ``parameters.MPSParameters.solver_rtol``) against a solve
+    to 1e-13 from the same state: CG still iterates (at 1e-5 it stopped at the extrapolated
+    guess at a/12), and the step's velocities and pressures move by < 1e-4 of the flow's largest
+    speed and of the surface pressure's range, a fortieth of the smallest error the study
+    reports for the drop (the l = 2 period at a/12, +0.28 %).  The error does not build up over
+    steps: the velocity it leaves is dt/rho grad(dP) with dP = 0 on the Dirichlet surface, which
+    the next step's projection removes.  Measured here: 7 iterations, 1.2e-6 of the speed,
+    1.4e-5 of the pressure range (a/12: 4 iterations, 1.3e-6 and 2e-5)."""
+    drop, dt = _drop_state(steps=20, lattice="ring_shells")
+    assert drop.p.solver_rtol == 1e-6
+    exact = copy.deepcopy(drop)
+    exact.p = dataclasses.replace(exact.p, solver_rtol=1e-13)
+    exact.step(dt)
+    info = drop.step(dt)
+    assert info.cg_iterations >= 1
+    assert np.array_equal(drop.surface, exact.surface)
+    speed = np.abs(exact.u).max()
+    swing = np.ptp(exact.pressure[exact.surface])
+    assert np.abs(drop.u - exact.u).max() < 1e-4 * speed
+    assert np.abs(drop.pressure - exact.pressure).max() < 1e-4 * swing
+
+
 def test_the_extrapolated_warm_start_solves_the_same_system_in_fewer_iterations():
     drop, dt = _drop_state(steps=8)
     assert np.array_equal(drop.pressure_guess(), 2.0 * drop.pressure - drop.pressure_previous)

@@ -177,8 +177,9 @@ properties:
           # centres and the surface at each surface particle's layer half thickness (fluid/terms.py,
           # fluid/step.py; paper/rotating.md section 19): a spinning drop's equilibrium within 0.14 % of H - 1 at a/12
           boundary_pressure: {enum: [normal_area, normal_area_torque_free, normal, deficiency, renormalised_free], default: normal_area}
-          # relative residual of the conjugate-gradient pressure solve
-          solver_rtol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3, default: 1.0e-8}
+          # relative residual of the conjugate-gradient pressure solve (1e-6: errors of 2e-5 of the
+          # l = 2 mode's pressure swing at a/12; fluid/parameters.py)
+          solver_rtol: {type: number, exclusiveMinimum: 0, maximum: 1.0e-3, default: 1.0e-6}
           # preconditioner of that solve: Jacobi plus a coarse correction on 4 l0 aggregates
           # (iterations flat in N; plain Jacobi below 2 000 interior particles) or plain Jacobi
           # (iterations grow like N^(1/3)); both stop at the relative residual solver_rtol; fluid/ppe.py

@@ -240,8 +240,10 @@ def test_the_default_solver_tolerance_moves_a_step_far_less_than_the_flow():
     speed and of the surface pressure's range, a fortieth of the smallest error the study
     reports for the drop (the l = 2 period at a/12, +0.28 %).  The error does not build up over
     steps: the velocity it leaves is dt/rho grad(dP) with dP = 0 on the Dirichlet surface, which
-    the next step's projection removes.  Measured here: 7 iterations, 1.2e-6 of the speed,
-    1.4e-5 of the pressure range (a/12: 4 iterations, 1.3e-6 and 2e-5)."""
+    the next step's projection removes (to the mismatch of the discrete gradient and
+    Laplacian).  Measured here: 7 iterations, 1.2e-6 of the speed, 1.4e-5 of the pressure range
+    (a/12: 4 iterations, 2.0e-6 of the speed and 2.4e-5 of the l = 2 mode's pressure swing,
+    ``benchmarks/bench_ppe_tolerance.py``)."""
     drop, dt = _drop_state(steps=20, lattice="ring_shells")
     assert drop.p.solver_rtol == 1e-6
     exact = copy.deepcopy(drop)

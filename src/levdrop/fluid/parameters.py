@@ -56,12 +56,13 @@ class MPSParameters:
     # CG relative residual |b - A P| <= rtol |b|.  1e-6: warm started from the extrapolated
     # pressure (``step.MPSDrop.pressure_guess``) CG then takes 4-5 iterations a step at a/12
     # instead of 13 at 1e-8, and the step's outcome moves by far less than anything the study
-    # measures.  Measured at a/12 against a solve to 1e-13 (one step of the l = 2 drop, eps =
-    # 0.05): pressure error max 2.8e-4 Pa (2e-5 of the mode's 12.7 Pa pressure swing, 2e-6 of
-    # the Laplace pressure), velocity error 2.6e-8 m/s (1.3e-6 of the largest speed); at 1e-5
-    # CG stops at the guess itself (0 iterations), so 1e-6 is the loosest that still solves.
-    # The l = 2 drop's fitted period and decay (30 ms, a/12) agree with 1e-8 to all printed
-    # digits (paper/mps.md section 6; ``tests/test_mps_neighbours.py``)
+    # measures.  Against a solve to 1e-13 (``benchmarks/bench_ppe_tolerance.py``: one step of
+    # the l = 2 drop at a/12, eps = 0.05): pressure error max 3.1e-4 Pa (2.4e-5 of the mode's
+    # 12.7 Pa pressure swing, 2e-6 of the Laplace pressure), velocity error 2.0e-6 of the
+    # largest speed, removed by the next step's projection (a gradient of dP = 0 on the
+    # surface); at 1e-5 CG stops at the guess itself (0 iterations), so 1e-6 is the loosest
+    # that still solves.  The l = 2 drop's fitted period and decay (30 ms, a/12) agree with
+    # 1e-8 to all printed digits (paper/mps.md section 6; ``tests/test_mps_neighbours.py``)
     solver_rtol: float = 1e-6
     solver_maxiter: int = 2000  # CG iterations before the step gives up (not a scene key)
     # Verlet skin as a fraction of r_e (``neighbours.NeighbourSearch``); None: a fresh search every step

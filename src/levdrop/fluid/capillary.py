@@ -34,7 +34,10 @@ s = (omega dt)^2, b = 1 / (1 + a s): its determinant is exactly 1 (no numerical 
 mode, like the explicit symplectic Euler, a = 0), its trace 2 - b s lies in (-2, 2) for every
 s when a >= 1/4 (unconditionally stable; a = 0 needs s < 4, the capillary limit), and a
 resolved mode's frequency is omega (1 - (a/2 - 1/24) s + ...): -0.21 s for a = 1/2, -0.3 % at
-the l = 2 mode with dt = 0.2 ms.  The implicit form with u^{n+1} alone (Hysing's, a = 1) has
+the l = 2 mode with dt = 0.2 ms.  Measured, the period is 0.57 % longer than at 20 us: on an
+l-mode L's eigenvalue is Laplace-Beltrami's l (l + 1) / R^2, the curvature's own response
+(l - 1)(l + 2) / R^2, so on l = 2 the weight acts as 1.5 a (measured 1.6 a at a = 0.3, 0.375,
+0.5; paper/mps.md section 6).  The implicit form with u^{n+1} alone (Hysing's, a = 1) has
 determinant 1/(1 + s) and damps every mode at the rate dt omega^2 / 2: +47 % on the l = 2
 mode's damping rate at dt = 0.2 ms (its decay time -32 %), not used.  a = 1/2 puts the
 unresolved short waves at a phase ~pi/2 per step instead of the marginal pi of

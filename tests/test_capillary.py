@@ -62,6 +62,32 @@ def test_surface_operator_is_the_laplace_beltrami_operator_on_a_sphere():
     assert np.abs(op.apply(np.ones(len(xs)))).max() < 1e-9 * np.abs(op.apply(h)).max()
 
 
+def test_curvature_response_is_the_shape_derivative_of_the_mean_curvature_on_a_sphere():
+    """J = L - |II|^2 (the semi-implicit increment's operator, ``SurfaceOperator.curvature_response``)
+    on the outer shell of the a/8 sphere, against the shape derivative of the mean curvature on
+    a sphere of radius R, (l - 1)(l + 2)/R^2 on an l-mode: |II|^2 = n . (L n) must be 2/R^2, J
+    must annihilate the normal displacement of a translation (l = 1) and give 4/R^2 on P2
+    (where L alone gives 6/R^2), and -2/R^2 on a uniform expansion.  Tolerance: L's own 4 %
+    (the test above) of the 2/R^2 or 6/R^2 it subtracts or carries, i.e. 0.08 and 0.24 in units
+    of 1/R^2 (measured 2.02, -0.009, 3.93)."""
+    drop = _drop(8, "semi_implicit", eps=0.0)
+    geo = drop.geometry()
+    xs, n = drop.x[geo.surface_index], geo.normals
+    op = SurfaceOperator(xs, n, drop.p.particle_spacing, drop.p.curvature_radius_ratio)
+    radius = A - 0.5 * drop.p.particle_spacing
+    cos = xs[:, 2] / np.linalg.norm(xs, axis=1)
+
+    def quotient(h):
+        return float(h @ op.curvature_response(h) / (h @ h)) * radius**2
+
+    assert float(op.second_form.mean()) * radius**2 == pytest.approx(2.0, abs=0.08)
+    for c in range(3):  # the normal part of a translation along each axis
+        assert abs(quotient(np.ascontiguousarray(n[:, c]))) < 0.08
+    assert quotient(cos) == pytest.approx(0.0, abs=0.08)
+    assert quotient(0.5 * (3 * cos**2 - 1)) == pytest.approx(4.0, abs=0.24)
+    assert quotient(np.ones(len(xs))) == pytest.approx(-2.0, abs=0.08)
+
+
 def test_semi_implicit_is_stable_where_the_explicit_step_blows_up():
     """a/5 at 2.5x the capillary limit (measured: the explicit step blows up at ~3.6 ms,
     benchmarks/bench_stability_limit.py): the semi-implicit step must stay bounded for 8 ms and

@@ -19,25 +19,33 @@ nu k^2 dt ~ 3 at k = pi/l0 and dt = 0.1 ms at a/12, damps them.
 curvature of the new interface as the Laplace-Beltrami operator of its position and treat
 the increment implicitly; Sussman & Ohta 2009, SIAM J. Sci. Comput. 31, do the same with a
 volume-preserving motion by mean curvature).  With the curvature's response to a normal
-displacement h of the surface particles the positive graph Laplacian of the kernel form,
-kappa(x + h n) ~ kappa(x) + L h, L h_i = 4 sum_j w_ij (h_i - h_j) / sum_j w_ij rho_ij^2
-(``curvature._kernel_mean_curvature``; w the fit weights, rho the tangential distances), the
-surface pressure is
+displacement h of the surface particles
 
-    p_s = P_rad + sigma [kappa(x^n) + a dt L (u_n^{n+1} - u_n^n)],    a = 1/2,
+    kappa(x + h n) ~ kappa(x) + J h,    J = L - |II|^2,
+
+the shape derivative of the mean curvature (-lap_s h - |II|^2 h, |II|^2 = k1^2 + k2^2 the
+squared second fundamental form; Huisken 1984, J. Differential Geom. 20, section 3, has it
+for the flow h' = -kappa), with -lap_s the positive graph Laplacian of the kernel form, L h_i =
+4 sum_j w_ij (h_i - h_j) / sum_j w_ij rho_ij^2 (``curvature._kernel_mean_curvature``; w the fit
+weights, rho the tangential distances), and |II|^2 from the same L: -lap_s n = |II|^2 n +
+grad_s kappa for the unit normal n, so |II|^2_i = n_i . (L n)_i (the three components of the
+normals as fields; no fit, no k1 = k2 assumption).  On a sphere J is (l - 1)(l + 2)/R^2 on an
+l-mode: zero on a translation (l = 1), 4/R^2 on l = 2, where L alone is 6/R^2 (measured on the
+a/8 shell, tests/test_capillary.py: |II|^2 R^2 = 2.02, J on P1 -0.01 / R^2 and on P2 3.93 /
+R^2).  Until 2026-12-18 the increment used L alone, which made the weight act as 1.6 a on the
+l = 2 mode (paper/mps.md section 6).  The surface pressure is
+
+    p_s = P_rad + sigma [kappa(x^n) + a dt J (u_n^{n+1} - u_n^n)],    a = 1/2,
 
 u_n the normal velocity of the surface particles.  The increment uses u^{n+1} - u^n, not
 u^{n+1} alone: for the linear oscillator (h, v) of one capillary mode (omega^2 = sigma/rho
-Lambda L, Lambda the Dirichlet-to-Neumann factor) the step v' = v - dt omega^2 [h + a dt
+Lambda J, Lambda the Dirichlet-to-Neumann factor) the step v' = v - dt omega^2 [h + a dt
 (v' - v)], h' = h + dt v' is, in (h, dt v), the matrix [[1 - b s, 1], [-b s, 1]] with
 s = (omega dt)^2, b = 1 / (1 + a s): its determinant is exactly 1 (no numerical damping of any
 mode, like the explicit symplectic Euler, a = 0), its trace 2 - b s lies in (-2, 2) for every
 s when a >= 1/4 (unconditionally stable; a = 0 needs s < 4, the capillary limit), and a
 resolved mode's frequency is omega (1 - (a/2 - 1/24) s + ...): -0.21 s for a = 1/2, -0.3 % at
-the l = 2 mode with dt = 0.2 ms.  Measured, the period is 0.57 % longer than at 20 us: on an
-l-mode L's eigenvalue is Laplace-Beltrami's l (l + 1) / R^2, the curvature's own response
-(l - 1)(l + 2) / R^2, so on l = 2 the weight acts as 1.5 a (measured 1.6 a at a = 0.3, 0.375,
-0.5; paper/mps.md section 6).  The implicit form with u^{n+1} alone (Hysing's, a = 1) has
+the l = 2 mode with dt = 0.2 ms.  The implicit form with u^{n+1} alone (Hysing's, a = 1) has
 determinant 1/(1 + s) and damps every mode at the rate dt omega^2 / 2: +47 % on the l = 2
 mode's damping rate at dt = 0.2 ms (its decay time -32 %), not used.  a = 1/2 puts the
 unresolved short waves at a phase ~pi/2 per step instead of the marginal pi of
@@ -45,16 +53,17 @@ a = 1/4, and keeps the margin when the true curvature response is up to half aga
 graph Laplacian (the fourth-order correction of the kernel form).
 
 u_n^{n+1} depends on the pressure through the correction, so p_s is the solution of the
-surface equations R(P_S) = P_rad + sigma kappa + sigma a dt L (u_n^{n+1}(P) - u_n^n) - P_S = 0
+surface equations R(P_S) = P_rad + sigma kappa + sigma a dt J (u_n^{n+1}(P) - u_n^n) - P_S = 0
 together with eq. (11).  Solved by a preconditioned fixed point: the first iterate is the
 explicit pressure; each update dP_S = M^-1 R with M = I + (sigma a dt^2 / rho) L D, D the
 diagonal of the surface particles' own normal-gradient response to their pressure
 (-(D/d0) dvec_i . n_i: exact for the short waves, whose interior response decays within a
 wavelength, and an overestimate for long ones, which only slows the convergence a little
-since their implicit term is O(s) small), followed by the interior pressure that dP_S makes
-(eq. 11 without source: linear, so the sum is exact).  Stops when max |R| < 1e-4 of the
-largest surface pressure (0.013 Pa at a = 1 mm, 1e-3 of the l = 2 mode's pressure swing at
-eps = 0.05); 1-2 updates at dt = 0.1-0.2 ms.
+since their implicit term is O(s) small; M has L, not J: SPD, and J - L = -|II|^2 matters
+only on the longest waves, where the implicit term is small), followed by the interior
+pressure that dP_S makes (eq. 11 without source: linear, so the sum is exact).  Stops when
+max |R| < 1e-4 of the largest surface pressure (0.013 Pa at a = 1 mm, 1e-3 of the l = 2 mode's
+pressure swing at eps = 0.05); 1-2 updates at dt = 0.1-0.2 ms.
 
 The viscous term of eq. (10) is explicit in both; ``semi_implicit`` integrates it over the
 step by an explicit super-step (``viscous_stages``, on the positions of the step), so that the
@@ -177,10 +186,18 @@ class SurfaceOperator:
         self.S = sp.csr_matrix((self.vals, self.cols, self.indptr), shape=(n, n))
         # a row without neighbours in the window has S = 0 there: L = 0 whatever the floor
         self.quarter_m2 = np.maximum(0.25 * m2, 1e-300)
+        # |II|^2 = k1^2 + k2^2 at each particle, n . (L n) (module docstring)
+        nrm = np.asarray(normals, dtype=np.float64)
+        self.second_form = sum(nrm[:, c] * self.apply(np.ascontiguousarray(nrm[:, c])) for c in range(DIM))
 
     def apply(self, h: np.ndarray) -> np.ndarray:
         """L h."""
         return (self.S @ h) / self.quarter_m2
+
+    def curvature_response(self, h: np.ndarray) -> np.ndarray:
+        """J h = L h - |II|^2 h: the change of the mean curvature when the surface particles move
+        by h along their normals (module docstring)."""
+        return self.apply(h) - self.second_form * h
 
     def solve_update(self, resid: np.ndarray, c: float, own: np.ndarray) -> np.ndarray:
         """d with (I + c L diag(own)) d = resid."""
@@ -268,7 +285,7 @@ def legendre_super_step(u: np.ndarray, dt: float, stages: int, rate) -> np.ndarr
 
 @surface_tension_schemes.register("semi_implicit")
 def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, psurf, dt):
-    """p_s with the linearised new-time curvature increment sigma a dt L (u_n^{n+1} - u_n^n),
+    """p_s with the linearised new-time curvature increment sigma a dt J (u_n^{n+1} - u_n^n),
     solved with eq. (11) by the preconditioned fixed point of the module docstring."""
     p = drop.p
     sidx = geo.surface_index
@@ -298,7 +315,7 @@ def semi_implicit_surface_tension(drop: MPSDrop, geo: ParticleGeometry, ustar, p
     psi = psurf[sidx]
     for _ in range(MAX_UPDATES):
         un_new = un_star - (dt / p.density) * normal_gradient(pres)
-        resid = psi + k_impl * L.apply(un_new - un_old) - pres[sidx]
+        resid = psi + k_impl * L.curvature_response(un_new - un_old) - pres[sidx]
         if float(np.abs(resid).max()) <= tol:
             break
         dsurf = np.zeros(drop.n)

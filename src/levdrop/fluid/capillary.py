@@ -179,16 +179,14 @@ class SurfaceOperator:
                 f"surface pairs for radius {nb.radius:g} and {len(nb.ptr) - 1} points, "
                 f"not {radius:g} and {len(xs)}"
             )
-        self.indptr, self.cols, self.vals, m2 = _graph_laplacian_rows(
-            xs, np.ascontiguousarray(normals, dtype=np.float64), nb.ptr, nb.idx, radius
-        )
+        normals = np.ascontiguousarray(normals, dtype=np.float64)
+        self.indptr, self.cols, self.vals, m2 = _graph_laplacian_rows(xs, normals, nb.ptr, nb.idx, radius)
         n = len(xs)
         self.S = sp.csr_matrix((self.vals, self.cols, self.indptr), shape=(n, n))
         # a row without neighbours in the window has S = 0 there: L = 0 whatever the floor
         self.quarter_m2 = np.maximum(0.25 * m2, 1e-300)
         # |II|^2 = k1^2 + k2^2 at each particle, n . (L n) (module docstring)
-        nrm = np.asarray(normals, dtype=np.float64)
-        self.second_form = sum(nrm[:, c] * self.apply(np.ascontiguousarray(nrm[:, c])) for c in range(DIM))
+        self.second_form = sum(normals[:, c] * self.apply(normals[:, c]) for c in range(DIM))
 
     def apply(self, h: np.ndarray) -> np.ndarray:
         """L h."""

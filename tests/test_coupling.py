@@ -104,6 +104,32 @@ def test_net_shear_torque_matches_rigid_sphere(initial, scene):
     assert np.hypot(alpha[0], alpha[1]) < 0.03 * abs(theory)
 
 
+def test_the_two_drives_side_by_side_give_the_bits_of_one_after_the_other(initial, scene):
+    """``DropAcoustics.fields`` re-solves f1 and f2 on two threads when numba has two: the same
+    bits as in turn (each re-solve on one BLAS thread, set around both), and both drives timed
+    as one stage."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("side by side needs two numba threads")
+    acoustics = initial["provider"].acoustics
+    sub, _, offsets, _ = initial["provider"].collocation(initial["surface"])
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)  # in turn
+        in_turn = acoustics.fields(["f1", "f2"], sub, offsets)
+        numba.set_num_threads(2)
+        calls = acoustics.timer.calls.get("dpsm_drop_f1+f2", 0)
+        side_by_side = [acoustics.fields(["f1", "f2"], sub, offsets) for _ in range(3)]
+    finally:
+        numba.set_num_threads(before)
+    assert acoustics.timer.calls["dpsm_drop_f1+f2"] == calls + 3
+    for fields in side_by_side:
+        for name in ("f1", "f2"):
+            assert np.array_equal(fields[name].strengths, in_turn[name].strengths)
+            assert fields[name].condition_numbers == in_turn[name].condition_numbers
+
+
 def test_farthest_point_subset_deterministic_and_spread():
     pts = fibonacci_sphere(500)
     a = farthest_point_subset(pts, 100)
@@ -274,19 +300,22 @@ def test_initial_vertical_acceleration(runs, scene, tmp_path):
     assert abs(mass * (a_z + g) / f_z - transmission) < 0.03 * transmission
 
 
+def _drop_solves(stages, drive):
+    """Re-solves of ``drive``'s drop part: its own stage's calls and those of the stage of two
+    drives re-solved side by side (dpsm_drop_f1+f2, ``acoustics.drop.DropAcoustics.fields``)."""
+    return sum(
+        v["calls"] for k, v in stages.items() if k.startswith("dpsm_drop_") and drive in k[10:].split("+")
+    )
+
+
 def test_only_the_asked_stages_ran(runs):
     full = runs["full"]["metrics"]["stages"]
     f1 = runs["f1"]["metrics"]["stages"]
-    for name in (
-        "dpsm_walls_f1",
-        "dpsm_drop_f1",
-        "radiation_pressure",
-        "dpsm_walls_f2",
-        "dpsm_drop_f2",
-        "reynolds_shear",
-    ):
+    for name in ("dpsm_walls_f1", "radiation_pressure", "dpsm_walls_f2", "reynolds_shear"):
         assert name in full
-    assert full["dpsm_walls_f1"]["calls"] == 1 and full["dpsm_drop_f1"]["calls"] == round(SHORT / 2e-4)
+    assert full["dpsm_walls_f1"]["calls"] == 1
+    # one re-solve of each drive per coupling interval, in turn or side by side
+    assert _drop_solves(full, "f1") == _drop_solves(full, "f2") == round(SHORT / 2e-4)
     assert "dpsm_drop_f1" in f1 and "radiation_pressure" in f1
     assert not any(k.endswith("_f2") or k == "reynolds_shear" for k in f1)
     assert runs["f1"]["metrics"]["coupling"]["drives"] == ["f1"]

@@ -34,7 +34,16 @@ def run(tmp_path, name, **extra):
 
 
 def acoustic_stages(metrics):
-    return {k for k in metrics["stages"] if not k.startswith("mps_")}
+    """The acoustic stages that ran, each drive's drop re-solve by its own name: the stage
+    dpsm_drop_f1+f2 (both re-solved side by side, ``acoustics.drop.DropAcoustics.fields``)
+    counts as dpsm_drop_f1 and dpsm_drop_f2."""
+    out = set()
+    for k in metrics["stages"]:
+        if k.startswith("dpsm_drop_"):
+            out |= {f"dpsm_drop_{d}" for d in k[len("dpsm_drop_") :].split("+")}
+        elif not k.startswith("mps_"):
+            out.add(k)
+    return out
 
 
 @pytest.fixture(scope="module")

@@ -28,18 +28,26 @@ def _openblas_libraries(libs_dir: str):
 
 
 def _openblas_local_threads():
-    """numpy's bundled OpenBLAS ``openblas_set_num_threads_local`` (OpenBLAS >= 0.3.27: a
-    thread count for the calling thread only, returns the previous one), or None."""
+    """The ``openblas_set_num_threads_local`` of numpy's and of scipy's bundled OpenBLAS
+    (OpenBLAS >= 0.3.27: a thread count for the calling thread only, returns the previous one),
+    those that have it.  The two wheels bundle separate libraries: numpy's products and
+    ``numpy.linalg`` use one, scipy's LAPACK (``scipy.linalg.lu_factor``) and SuperLU the other."""
     import ctypes
     import os
 
-    for lib in _openblas_libraries(os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")):
-        fn = getattr(lib, "openblas_set_num_threads_local", None)
-        if fn is not None:
-            fn.restype = ctypes.c_int
-            fn.argtypes = [ctypes.c_int]
-            return fn
-    return None
+    import scipy.linalg  # loads scipy's library, so the handle below is the one it uses
+
+    found = []
+    for package in (np, scipy):
+        libs_dir = os.path.join(os.path.dirname(package.__file__), os.pardir, f"{package.__name__}.libs")
+        for lib in _openblas_libraries(libs_dir):
+            fn = getattr(lib, "openblas_set_num_threads_local", None)
+            if fn is not None:
+                fn.restype = ctypes.c_int
+                fn.argtypes = [ctypes.c_int]
+                found.append(fn)
+                break
+    return found
 
 
 _SET_LOCAL_THREADS = _openblas_local_threads()
@@ -59,16 +67,20 @@ def serial_blas():
     of a coupled interval (``acoustics.dpsm``): products and an LU of a few hundred rows,
     measured on the idle machine at a/12 29 ms per drive with one thread against 63 ms with
     two, and the field sums that follow 8-10 ms against 17-20 ms (the BLAS threads spin on
-    numba's cores).  No effect where the symbol is missing (another BLAS): then nothing changes."""
-    fn = _SET_LOCAL_THREADS
-    if fn is None:
-        yield
-        return
-    prev = fn(1)
+    numba's cores).  Both bundled libraries, numpy's and scipy's: the DPSM re-solve's LU
+    (scipy's ``lu_factor``) then has the same bits whatever OPENBLAS_NUM_THREADS says (OpenBLAS's
+    LU of a 288-row matrix differs in the last bits between one and two threads, measured).
+    The count is the calling thread's only in OpenBLAS's OpenMP build; the pthreads build that
+    the wheels bundle keeps it in one global: two threads that run such blocks side by side
+    must hold one block around both (``acoustics.drop.DropAcoustics.fields``), or the block that
+    ends first gives the other BLAS's threads mid-way.  No effect where the symbol is missing
+    (another BLAS): then nothing changes."""
+    previous = [fn(1) for fn in _SET_LOCAL_THREADS]
     try:
         yield
     finally:
-        fn(prev)
+        for fn, prev in zip(_SET_LOCAL_THREADS, previous):
+            fn(prev)
 
 
 @contextmanager

@@ -616,11 +616,7 @@ class DPSMSolver:
         A0, V_W = self._empty(velocities)
         if drop is None:
             return self._checked(self._field(A0, np.zeros((0, 3)), velocities, V_W, None, "empty", {}))
-        offset = self.numerics.drop_source_offset if drop_source_offset is None else drop_source_offset
-        offset = np.broadcast_to(np.asarray(offset, float), (len(drop),))
-        if np.any(offset <= 0):
-            raise ValueError("drop_source_offset must be > 0")
-        drop_sources = np.ascontiguousarray(drop.points - offset[:, None] * drop.normals)
+        drop_sources = self._drop_sources(drop, drop_source_offset)
         if method == "direct":
             fld = self._solve_direct(velocities, V_W, drop, drop_sources)
         else:
@@ -632,6 +628,25 @@ class DPSMSolver:
                 velocities, A0, V_W, drop, drop_sources, self._expansion if method == "compressed" else None
             )
         return self._checked(fld)
+
+    def _drop_sources(self, drop: SurfacePoints, drop_source_offset) -> np.ndarray:
+        offset = self.numerics.drop_source_offset if drop_source_offset is None else drop_source_offset
+        offset = np.broadcast_to(np.asarray(offset, float), (len(drop),))
+        if np.any(offset <= 0):
+            raise ValueError("drop_source_offset must be > 0")
+        return np.ascontiguousarray(drop.points - offset[:, None] * drop.normals)
+
+    def prepare(self, drive: Drive, drop: SurfacePoints, drop_source_offset=None) -> bool:
+        """What ``solve(drive, drop, drop_source_offset)`` (compressed) would set up before its
+        re-solve, done now on the calling thread: the walls' check, the drive's face velocities and
+        the expansion about the drop's sources (built when they have left its ball).  True when
+        the re-solve that follows is the compressed one, whose dense work runs on the calling
+        thread's BLAS alone (``_solve_schur``): such re-solves of two drives may run side by side
+        on two threads with the same bits (``acoustics.drop``); False when the drop is too close
+        to a wall for an expansion (the exact Schur re-solve uses BLAS's threads)."""
+        self._check_walls()
+        self.face_velocities(drive)
+        return self._expansion_for(self._drop_sources(drop, drop_source_offset)) is not None
 
     def _checked(self, fld: DPSMField) -> DPSMField:
         for name, c in fld.condition_numbers.items():

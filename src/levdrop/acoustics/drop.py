@@ -9,17 +9,24 @@ run (STUDY section 4, issue "only the effects a scene calls for"):
 P_rad of f2 is negligible next to that of f1 and tau_R of f1 is left out, as in the
 article (STUDY section 4, Fig. 7 row).  Each drive's walls are assembled and
 factorised once (``DPSMSolver``); a new drop surface only re-solves the drop part,
-which is what the coupled run relies on.
+which is what the coupled run relies on.  When both drives are needed and numba has two
+threads, their re-solves run side by side, f2's on a second thread (``fields``): each is dense
+work on its own thread's BLAS, so the bits are those of one after the other, in ~0.55x the
+time (measured at a = 1 mm, 288 collocation points: 28-31 ms for the two in turn, 16-17 ms
+side by side; 13-14 ms for one).
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..geometry import SurfacePoints
 from ..scene import Scene
+from ..threads import serial_blas
 from ..timing import StageTimer
 from .dpsm import DPSMField, DPSMSolver, scene_drop_surface, solver_for
 from .stress import radiation_pressure, reynolds_shear, surface_totals
@@ -46,6 +53,7 @@ class DropAcoustics:
         self.scene = scene
         self.timer = timer or StageTimer()
         self._solvers: dict[str, DPSMSolver] = {}
+        self._second_thread: ThreadPoolExecutor | None = None  # ``fields``' thread for a second drive
         # wall time of the expansion builds inside this object's solves (``DPSMSolver``): a
         # fixed cost of a run, like the walls', not a per-solve one
         self.expansion_build_seconds = 0.0
@@ -84,6 +92,46 @@ class DropAcoustics:
         self.expansion_build_seconds += solver.expansion_build_seconds - before
         return fld
 
+    def fields(self, names: list[str], surface: SurfacePoints, source_offset=None) -> dict[str, DPSMField]:
+        """``field(name, surface, source_offset)`` of each drive of ``names``.  Two drives are
+        re-solved side by side, the second on a thread of its own, when numba runs on two
+        threads or more (the run's thread budget; one thread: in turn) and both re-solves are
+        the compressed ones (``DPSMSolver.prepare``, which builds any expansion first, here):
+        each is then dense work on its own thread's BLAS (``threads.serial_blas``), the same bits
+        as in turn.  Timed as one stage, dpsm_drop_<f1>+<f2>, the wall time of both."""
+        if len(names) != 2 or numba.get_num_threads() < 2:
+            return {name: self.field(name, surface, source_offset) for name in names}
+        solvers = [self.solver(name) for name in names]  # walls first, as in turn
+        if solvers[0] is solvers[1]:  # two drives at one frequency share a solver (dpsm.solver_for)
+            return {name: self.field(name, surface, source_offset) for name in names}
+        drives = [self.scene.drive(name) for name in names]
+        offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
+        before = sum(sv.expansion_build_seconds for sv in solvers)
+        with self.timer.stage("dpsm_drop_" + "+".join(names)):
+            compressed = [sv.prepare(d, surface, offset) for sv, d in zip(solvers, drives)]
+            if all(compressed):
+                if self._second_thread is None:
+                    self._second_thread = ThreadPoolExecutor(1, thread_name_prefix="levdrop-dpsm")
+                # one BLAS thread for both, set here around both: OpenBLAS's pthreads build keeps
+                # the "thread-local" count in one global, so a block that ended on one thread
+                # would give the other BLAS's threads mid-solve (measured: the bits then varied)
+                with serial_blas():
+                    second = self._second_thread.submit(
+                        solvers[1].solve, drives[1], drop=surface, drop_source_offset=offset
+                    )
+                    try:
+                        first = solvers[0].solve(drives[0], drop=surface, drop_source_offset=offset)
+                    finally:
+                        result = second.result()  # waits (and raises) even when the first failed
+                out = dict(zip(names, (first, result)))
+            else:
+                out = {
+                    name: sv.solve(d, drop=surface, drop_source_offset=offset)
+                    for name, sv, d in zip(names, solvers, drives)
+                }
+        self.expansion_build_seconds += sum(sv.expansion_build_seconds for sv in solvers) - before
+        return out
+
     def initial_surface(self) -> SurfacePoints:
         return scene_drop_surface(self.scene)
 
@@ -98,13 +146,12 @@ class DropAcoustics:
         n = len(surface)
         prad = np.zeros(n)
         tau = np.zeros((n, 3))
-        fields = {}
-        if "f1" in self.needed_drives:
-            fields["f1"] = f1 = self.field("f1", drop, source_offset)
+        fields = self.fields(self.needed_drives, drop, source_offset)
+        if "f1" in fields:
             with self.timer.stage("radiation_pressure"):
-                prad = radiation_pressure(f1, surface.points)
-        if "f2" in self.needed_drives:
-            fields["f2"] = f2 = self.field("f2", drop, source_offset)
+                prad = radiation_pressure(fields["f1"], surface.points)
+        if "f2" in fields:
+            f2 = fields["f2"]
             with self.timer.stage("reynolds_shear"):
                 # u_n != 0 between collocation points is small; kappa u_n is dropped (stress.py)
                 tau = reynolds_shear(

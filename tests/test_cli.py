@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from levdrop.acoustics.dpsm import solve_scene_drive
+from levdrop.acoustics.drop import drop_solve_calls
 from levdrop.cli import main
 from levdrop.scene import load_scene
 
@@ -79,7 +80,8 @@ def test_forces_command_outputs(coarse_scene, tmp_path):
     assert meta["alpha"][2] < 0
     # levitation: the f1 radiation force on the drop 1.5 mm below the node points up
     assert meta["force"][2] > 0
-    assert set(meta["stages"]) >= {"dpsm_walls_f1", "dpsm_drop_f1", "dpsm_walls_f2", "dpsm_drop_f2"}
+    assert set(meta["stages"]) >= {"dpsm_walls_f1", "dpsm_walls_f2"}
+    assert drop_solve_calls(meta["stages"]) == {"f1": 1, "f2": 1}  # in turn or side by side
 
 
 @pytest.mark.parametrize(

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from levdrop.acoustics.drop import drop_solve_calls
 from levdrop.acoustics.stress import radiation_pressure, surface_totals
 from levdrop.coupling import (
     AcousticTractions,
@@ -119,7 +120,7 @@ def test_the_two_drives_side_by_side_give_the_bits_of_one_after_the_other(initia
         numba.set_num_threads(1)  # in turn
         in_turn = acoustics.fields(["f1", "f2"], sub, offsets)
         numba.set_num_threads(2)
-        calls = acoustics.timer.calls.get("dpsm_drop_f1+f2", 0)
+        calls = acoustics.timer.calls.get("dpsm_drop_f1+f2", 0)  # the side-by-side stage
         side_by_side = [acoustics.fields(["f1", "f2"], sub, offsets) for _ in range(3)]
     finally:
         numba.set_num_threads(before)
@@ -300,14 +301,6 @@ def test_initial_vertical_acceleration(runs, scene, tmp_path):
     assert abs(mass * (a_z + g) / f_z - transmission) < 0.03 * transmission
 
 
-def _drop_solves(stages, drive):
-    """Re-solves of ``drive``'s drop part: its own stage's calls and those of the stage of two
-    drives re-solved side by side (dpsm_drop_f1+f2, ``acoustics.drop.DropAcoustics.fields``)."""
-    return sum(
-        v["calls"] for k, v in stages.items() if k.startswith("dpsm_drop_") and drive in k[10:].split("+")
-    )
-
-
 def test_only_the_asked_stages_ran(runs):
     full = runs["full"]["metrics"]["stages"]
     f1 = runs["f1"]["metrics"]["stages"]
@@ -315,8 +308,8 @@ def test_only_the_asked_stages_ran(runs):
         assert name in full
     assert full["dpsm_walls_f1"]["calls"] == 1
     # one re-solve of each drive per coupling interval, in turn or side by side
-    assert _drop_solves(full, "f1") == _drop_solves(full, "f2") == round(SHORT / 2e-4)
-    assert "dpsm_drop_f1" in f1 and "radiation_pressure" in f1
+    assert drop_solve_calls(full) == {"f1": round(SHORT / 2e-4), "f2": round(SHORT / 2e-4)}
+    assert set(drop_solve_calls(f1)) == {"f1"} and "radiation_pressure" in f1
     assert not any(k.endswith("_f2") or k == "reynolds_shear" for k in f1)
     assert runs["f1"]["metrics"]["coupling"]["drives"] == ["f1"]
 

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from levdrop.acoustics.drop import DROP_STAGE, drop_solve_calls
 from levdrop.cli import main
 from levdrop.coupling import run_coupled
 from levdrop.scene import SceneError, load_scene
@@ -34,16 +35,11 @@ def run(tmp_path, name, **extra):
 
 
 def acoustic_stages(metrics):
-    """The acoustic stages that ran, each drive's drop re-solve by its own name: the stage
-    dpsm_drop_f1+f2 (both re-solved side by side, ``acoustics.drop.DropAcoustics.fields``)
-    counts as dpsm_drop_f1 and dpsm_drop_f2."""
-    out = set()
-    for k in metrics["stages"]:
-        if k.startswith("dpsm_drop_"):
-            out |= {f"dpsm_drop_{d}" for d in k[len("dpsm_drop_") :].split("+")}
-        elif not k.startswith("mps_"):
-            out.add(k)
-    return out
+    """The acoustic stages that ran, each drive's drop re-solve by its own name (dpsm_drop_f1 and
+    dpsm_drop_f2 also when both were re-solved side by side, ``acoustics.drop.drop_solve_calls``)."""
+    st = metrics["stages"]
+    out = {k for k in st if not k.startswith(("mps_", DROP_STAGE))}
+    return out | {DROP_STAGE + drive for drive in drop_solve_calls(st)}
 
 
 @pytest.fixture(scope="module")

@@ -31,6 +31,21 @@ from ..timing import StageTimer
 from .dpsm import DPSMField, DPSMSolver, scene_drop_surface, solver_for
 from .stress import radiation_pressure, reynolds_shear, surface_totals
 
+# the stage of a drive's drop re-solve is DROP_STAGE + its name; two drives re-solved side by
+# side share one stage, DROP_STAGE + "f1+f2" (``DropAcoustics.fields``)
+DROP_STAGE = "dpsm_drop_"
+
+
+def drop_solve_calls(stages) -> dict[str, int]:
+    """Drop re-solves per drive from a run's stages (``StageTimer.as_dict``, metrics.json
+    "stages"): each drive's own stage and its share of side-by-side ones."""
+    out: dict[str, int] = {}
+    for name, v in stages.items():
+        if name.startswith(DROP_STAGE):
+            for drive in name[len(DROP_STAGE) :].split("+"):
+                out[drive] = out.get(drive, 0) + int(v["calls"])
+    return out
+
 
 @dataclass
 class SurfaceStresses:
@@ -87,7 +102,7 @@ class DropAcoustics:
         solver = self.solver(name)
         offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
         before = solver.expansion_build_seconds
-        with self.timer.stage(f"dpsm_drop_{name}"):
+        with self.timer.stage(DROP_STAGE + name):
             fld = solver.solve(self.scene.drive(name), drop=surface, drop_source_offset=offset)
         self.expansion_build_seconds += solver.expansion_build_seconds - before
         return fld
@@ -107,7 +122,7 @@ class DropAcoustics:
         drives = [self.scene.drive(name) for name in names]
         offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
         before = sum(sv.expansion_build_seconds for sv in solvers)
-        with self.timer.stage("dpsm_drop_" + "+".join(names)):
+        with self.timer.stage(DROP_STAGE + "+".join(names)):
             compressed = [sv.prepare(d, surface, offset) for sv, d in zip(solvers, drives)]
             if all(compressed):
                 if self._second_thread is None:

@@ -13,13 +13,15 @@ from contextlib import contextmanager
 import numpy as np
 
 
-def _openblas_libraries(libs_dir: str):
-    """ctypes handles of the OpenBLAS libraries a wheel bundles in ``libs_dir`` (numpy.libs,
-    scipy.libs): already loaded by that package, so each is the handle it uses."""
+def _bundled_openblas(package):
+    """ctypes handles of the OpenBLAS libraries that the wheel of ``package`` (numpy or scipy)
+    bundles in its ``<name>.libs`` folder: already loaded by that package, so each is the handle
+    it uses."""
     import ctypes
     import glob
     import os
 
+    libs_dir = os.path.join(os.path.dirname(package.__file__), os.pardir, f"{package.__name__}.libs")
     for path in sorted(glob.glob(os.path.join(libs_dir, "libscipy_openblas*.so*"))):
         try:
             yield ctypes.CDLL(path)
@@ -29,18 +31,17 @@ def _openblas_libraries(libs_dir: str):
 
 def _openblas_local_threads():
     """The ``openblas_set_num_threads_local`` of numpy's and of scipy's bundled OpenBLAS
-    (OpenBLAS >= 0.3.27: a thread count for the calling thread only, returns the previous one),
-    those that have it.  The two wheels bundle separate libraries: numpy's products and
-    ``numpy.linalg`` use one, scipy's LAPACK (``scipy.linalg.lu_factor``) and SuperLU the other."""
+    (OpenBLAS >= 0.3.27; returns the previous count), those that have it.  Despite its name the
+    count is one global in the pthreads build the wheels bundle (``serial_blas``).  The two
+    wheels bundle separate libraries: numpy's products and ``numpy.linalg`` use one, scipy's
+    LAPACK (``scipy.linalg.lu_factor``) and SuperLU the other."""
     import ctypes
-    import os
 
     import scipy.linalg  # loads scipy's library, so the handle below is the one it uses
 
     found = []
     for package in (np, scipy):
-        libs_dir = os.path.join(os.path.dirname(package.__file__), os.pardir, f"{package.__name__}.libs")
-        for lib in _openblas_libraries(libs_dir):
+        for lib in _bundled_openblas(package):
             fn = getattr(lib, "openblas_set_num_threads_local", None)
             if fn is not None:
                 fn.restype = ctypes.c_int
@@ -55,7 +56,7 @@ _SET_LOCAL_THREADS = _openblas_local_threads()
 
 @contextmanager
 def serial_blas():
-    """Run numpy's BLAS and LAPACK on the calling thread only, inside the block.
+    """Run numpy's and scipy's BLAS and LAPACK on the calling thread only, inside the block.
 
     The PPE (when it was solved by scipy's CG; now ``fluid.ppe.pcg``, which calls no BLAS):
     scipy's CG calls np.dot and np.linalg.norm on vectors of the PPE size; OpenBLAS
@@ -114,12 +115,10 @@ def lapack_identity() -> str | None:
     ``acoustics.wall_cache`` does not cache).  scipy's LAPACK uses its own OpenBLAS, not
     numpy's (``serial_blas``)."""
     import ctypes
-    import os
 
     import scipy.linalg  # loads the library, so the handle below is the same
 
-    libdir = os.path.join(os.path.dirname(os.path.dirname(scipy.linalg.__file__)), os.pardir, "scipy.libs")
-    for lib in _openblas_libraries(libdir):
+    for lib in _bundled_openblas(scipy):
         for prefix in ("scipy_openblas", "openblas"):
             names = [f"{prefix}_get_{what}" for what in ("config", "corename", "num_threads")]
             if all(hasattr(lib, n) for n in names):

@@ -100,12 +100,17 @@ class DropAcoustics:
         """The field of drive ``name`` with the rigid drop ``surface`` (None: empty box);
         ``source_offset`` scalar or one per point (default numerics.dpsm.drop_source_offset)."""
         solver = self.solver(name)
-        offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
+        offset = self._offset(source_offset)
         before = solver.expansion_build_seconds
         with self.timer.stage(DROP_STAGE + name):
             fld = solver.solve(self.scene.drive(name), drop=surface, drop_source_offset=offset)
         self.expansion_build_seconds += solver.expansion_build_seconds - before
         return fld
+
+    def _offset(self, source_offset):
+        """The drop sources' offset: the caller's, else the scene's numerics.dpsm.drop_source_offset
+        (not the solver's own numerics: a cached solver may have come from another scene)."""
+        return self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
 
     def fields(self, names: list[str], surface: SurfacePoints, source_offset=None) -> dict[str, DPSMField]:
         """``field(name, surface, source_offset)`` of each drive of ``names``.  Two drives are
@@ -120,7 +125,7 @@ class DropAcoustics:
         if solvers[0] is solvers[1]:  # two drives at one frequency share a solver (dpsm.solver_for)
             return {name: self.field(name, surface, source_offset) for name in names}
         drives = [self.scene.drive(name) for name in names]
-        offset = self.scene.numerics.dpsm.drop_source_offset if source_offset is None else source_offset
+        offset = self._offset(source_offset)
         before = sum(sv.expansion_build_seconds for sv in solvers)
         with self.timer.stage(DROP_STAGE + "+".join(names)):
             compressed = [sv.prepare(d, surface, offset) for sv, d in zip(solvers, drives)]

@@ -7,8 +7,13 @@ against the exact viscous mode (``validation.viscous_mode.viscous_drop_mode``, f
 Prints a table.
 
     python benchmarks/bench_peer.py [--ratios 6 12] [--end-time 0.03] [--threads 2]
-        [--repeats 1] [--levdrop-set KEY=VALUE ...] [--peer-python .venv-peer/bin/python]
-        [--peer-gamma G]
+        [--repeats 1] [--levdrop-rows explicit semi_implicit projected projected_0.4ms]
+        [--levdrop-set KEY=VALUE ...] [--peer-python .venv-peer/bin/python] [--peer-gamma G]
+
+levdrop's rows (``LEVDROP_ROWS``): the explicit default; the semi-implicit surface tension at
+one step per 0.2 ms coupling interval; the same with the exact projection
+(``numerics.mps.projection_iterations`` 4, fluid/projection.py); and that at 0.4 ms steps, the
+free drop's coupling interval set to the step (the interval caps a free drop's step too).
 
 The peer is the optional extra ``peer`` (``pip install -e .[peer]``, i.e. pysplishsplash, in a
 venv of its own: ``python -m venv .venv-peer && .venv-peer/bin/pip install pysplishsplash``).
@@ -149,6 +154,17 @@ def _env(threads: int) -> dict:
     )
 
 
+SEMI = "numerics.mps.surface_tension_scheme=semi_implicit"
+PROJECTED = "numerics.mps.projection_iterations=4"
+# levdrop's rows: name -> its scene overrides
+LEVDROP_ROWS = {
+    "explicit": ["numerics.mps.surface_tension_scheme=explicit"],
+    "semi_implicit": [SEMI],
+    "projected": [SEMI, PROJECTED],
+    "projected_0.4ms": [SEMI, PROJECTED, "numerics.mps.time_step=4e-4", "numerics.coupling_interval=4e-4"],
+}
+
+
 def run_levdrop(ratio: float, end_time: float, threads: int, sets: list[str]) -> dict:
     import pandas as pd
 
@@ -252,10 +268,11 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=1, help="alternating rounds; the fastest of each counts")
     ap.add_argument("--levdrop-set", action="append", default=[], help="a scene override for levdrop's runs")
     ap.add_argument(
-        "--levdrop-schemes",
+        "--levdrop-rows",
         nargs="+",
-        default=["explicit", "semi_implicit"],
-        help="levdrop's numerics.mps.surface_tension_scheme values, one row each",
+        default=list(LEVDROP_ROWS),
+        choices=list(LEVDROP_ROWS),
+        help="levdrop's configurations, one row each (LEVDROP_ROWS)",
     )
     ap.add_argument("--peer-python", default=str(ROOT / ".venv-peer" / "bin" / "python"))
     ap.add_argument("--ld-preload", default="/usr/lib/x86_64-linux-gnu/libGLdispatch.so.0")
@@ -273,14 +290,13 @@ def main() -> None:
             calibration[r] = calibrate_gamma(args.peer_python, preload, r, args.threads)
     gammas = {r: g for r, (g, _) in calibration.items()}
 
-    codes = [f"levdrop {sc}" for sc in args.levdrop_schemes] + ["SPlisHSPlasH"]
+    codes = [f"levdrop {row}" for row in args.levdrop_rows] + ["SPlisHSPlasH"]
     best: dict = {}
     for _ in range(args.repeats):
         for ratio in args.ratios:
             for code in codes:
                 if code.startswith("levdrop"):
-                    scheme = code.split()[1]
-                    sets = [f"numerics.mps.surface_tension_scheme={scheme}", *args.levdrop_set]
+                    sets = [*LEVDROP_ROWS[code.split()[1]], *args.levdrop_set]
                     run = run_levdrop(ratio, args.end_time, args.threads, sets)
                 else:
                     run = run_peer(
@@ -297,7 +313,7 @@ def main() -> None:
     if args.levdrop_set:
         print(f"levdrop overrides: {' '.join(args.levdrop_set)}")
     print(
-        f"{'code':>22} {'a/l0':>5} {'N':>6} {'steps':>6} {'wall (s)':>9} {'s / sim ms':>10} {'period':>8} "
+        f"{'code':>24} {'a/l0':>5} {'N':>6} {'steps':>6} {'wall (s)':>9} {'s / sim ms':>10} {'period':>8} "
         f"{'decay':>8} {'H swing':>8} {'/ peer':>11}"
     )
     for ratio in args.ratios:
@@ -313,7 +329,7 @@ def main() -> None:
             if f["swing"] < NO_OSCILLATION * 3 * EPS:
                 note += "  (no l = 2 oscillation: the fit means nothing)"
             print(
-                f"{code:>22} {ratio:>5g} {run['n']:>6} {run['steps']:>6} {run['wall']:>9.1f} "
+                f"{code:>24} {ratio:>5g} {run['n']:>6} {run['steps']:>6} {run['wall']:>9.1f} "
                 f"{per_ms[code]:>10.2f} "
                 f"{100 * f['period_error']:>+7.2f}% {100 * f['decay_error']:>+7.1f}% {f['swing']:>8.4f} "
                 f"{ratio_txt:>11}{note}"

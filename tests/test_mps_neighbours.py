@@ -217,7 +217,14 @@ def test_ppe_solve_matches_direct_solve(kind):
     pres, its, res = drop.solve_ppe(geo, ustar, psurf, dt)
     # the right-hand side, rebuilt independently of solve_ppe's code path
     p = drop.p
-    div = ops.divergence(drop.x, ustar, nb.ptr, nb.idx, p.influence_radius, 3 / drop.d_lattice)
+    div = ops.divergence(
+        drop.x,
+        ustar,
+        nb.ptr,
+        nb.idx,
+        ops.pair_weights(drop.x, nb.ptr, nb.idx, p.influence_radius),
+        3 / drop.d_lattice,
+    )
     src = p.density / dt * div - p.density * p.density_correction / dt**2 * (d - drop.d_ref) / drop.d_ref
     lap = 6.0 / (drop.lam0 * drop.d_lattice)
     pw = ops.pair_weights(drop.x, nb.ptr, nb.idx, p.influence_radius)

@@ -59,7 +59,7 @@ def test_operators_exact_on_linear_and_quadratic_fields():
     # divergence of u = G x: trace G
     G = np.array([[1.0, 2.0, 0.0], [0.5, -3.0, 1.0], [0.0, 1.0, 4.0]])
     u = x @ G.T
-    div = ops.divergence(x, u, nb.ptr, nb.idx, re, 3 / d0)
+    div = ops.divergence(x, u, nb.ptr, nb.idx, ops.pair_weights(x, nb.ptr, nb.idx, re), 3 / d0)
     assert np.allclose(div[inner], np.trace(G), rtol=1e-10)
     # MPS Laplacian of |x|^2 is 6 (exact: the lattice's second moment is isotropic)
     r2 = np.repeat((x * x).sum(1)[:, None], 3, 1)

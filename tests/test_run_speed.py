@@ -134,7 +134,7 @@ def test_fused_kernels_equal_the_separate_ones_bit_for_bit():
     fused = ops.ppe_matrix_divergence(x2, u, nb.ptr, nb.idx, pw, surf, 2.0, 0.5)
     for a, b in zip(fused[:4], ops.ppe_matrix(x2, nb.ptr, nb.idx, re, surf, 2.0)):
         assert np.array_equal(a, b)
-    div = ops.divergence(x2, u, nb.ptr, nb.idx, re, 0.5)
+    div = ops.divergence(x2, u, nb.ptr, nb.idx, pw, 0.5)
     assert np.array_equal(fused[4][~surf], div[~surf]) and not fused[4][surf].any()
 
 

@@ -45,7 +45,7 @@ accuracy:
   mps_ratios: [5, 6]
   mps_safety: [0.5, 0.9]
   mps_safety_ratio: 5
-  mps_semi_implicit: {ratio: 5, time_steps: [2.0e-4]}
+  mps_semi_implicit: {ratio: 5, time_steps: [2.0e-4], projected: {iterations: 4, time_steps: [2.0e-4]}}
   oscillation_end_time: 0.025
   static_end_time: 0.005
   coupled_ratio: 5

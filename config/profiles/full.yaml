@@ -65,8 +65,12 @@ accuracy:
   mps_safety: [0.25, 0.5, 0.9]
   mps_safety_ratio: 8
   # the semi-implicit surface tension (fluid/capillary.py) at a/12 beyond the explicit step's
-  # capillary limit (43 us there): 1, 2 and 4 sub-steps per coupling interval
-  mps_semi_implicit: {ratio: 12, time_steps: [5.0e-5, 1.0e-4, 2.0e-4]}
+  # capillary limit (43 us there): 1, 2 and 4 sub-steps per coupling interval; and with the
+  # exact projection (fluid/projection.py) at one step per interval and at twice that
+  mps_semi_implicit:
+    ratio: 12
+    time_steps: [5.0e-5, 1.0e-4, 2.0e-4]
+    projected: {iterations: 4, time_steps: [2.0e-4, 4.0e-4]}
   oscillation_end_time: 0.025
   static_end_time: 0.01
   coupled_ratio: 8

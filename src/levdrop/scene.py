@@ -196,6 +196,7 @@ class MPSNumerics:
     neighbour_skin: float | None = 0.1  # Verlet skin / r_e; None: a fresh neighbour search every step
     ppe_preconditioner: str = "two_level"
     surface_tension_scheme: str = "explicit"  # fluid/capillary.py
+    projection_iterations: int = 0  # fluid/projection.py
 
 
 @dataclass(frozen=True)
@@ -603,6 +604,7 @@ def _build(d: dict, source: str) -> Scene:
         neighbour_skin=None if nm["neighbour_skin"] is None else float(nm["neighbour_skin"]),
         ppe_preconditioner=nm["ppe_preconditioner"],
         surface_tension_scheme=nm["surface_tension_scheme"],
+        projection_iterations=int(nm["projection_iterations"]),
     )
     n = d["numerics"]
     numerics = Numerics(

@@ -19,7 +19,7 @@ if ROTATING:  # the spinning drop's spacings, written by rotating_table (rotatin
 MPS_POINTS = {mps_run_name(*p): p for p in mps_points(ACC)}
 COUPLED_POINTS = {coupled_run_name(*p): p for p in coupled_points(ACC)}
 MPS_SCENES = {"osc": "data/scenes/mps_l2_oscillation.yaml", "static": "data/scenes/mps_static_drop.yaml",
-              "semi": "data/scenes/mps_l2_oscillation.yaml"}
+              "semi": "data/scenes/mps_l2_oscillation.yaml", "proj": "data/scenes/mps_l2_oscillation.yaml"}
 
 
 rule accuracy_dpsm_walls:
@@ -82,8 +82,11 @@ rule accuracy_kwave:
 def mps_point_settings(w):
     kind, ratio, safety = MPS_POINTS[w.name]
     end = ACC["static_end_time"] if kind == "static" else ACC["oscillation_end_time"]
-    if kind == "semi":  # the semi-implicit surface tension at a fixed time step (safety: the step, s)
+    if kind in ("semi", "proj"):  # the semi-implicit surface tension at a fixed step (safety: the step, s)
         step = {"numerics.mps.surface_tension_scheme": "semi_implicit", "numerics.mps.time_step": safety}
+        if kind == "proj":  # with the exact projection; a free drop's interval no shorter than its step
+            step["numerics.mps.projection_iterations"] = ACC["mps_semi_implicit"]["projected"]["iterations"]
+            step["numerics.coupling_interval"] = max(safety, 2.0e-4)
     else:
         step = {"numerics.mps.safety_factor": safety}
     return set_args({"numerics.mps.particle_spacing": 1.0e-3 / ratio, **step,

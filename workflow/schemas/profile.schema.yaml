@@ -79,6 +79,14 @@ properties:
         properties:
           ratio: {$ref: "#/$defs/positive"}
           time_steps: {$ref: "#/$defs/positives", minItems: 1}
+          # the same with the exact projection (numerics.mps.projection_iterations; optional)
+          projected:
+            type: object
+            additionalProperties: false
+            required: [iterations, time_steps]
+            properties:
+              iterations: {type: integer, minimum: 1}
+              time_steps: {$ref: "#/$defs/positives", minItems: 1}
       oscillation_end_time: {$ref: "#/$defs/positive"}
       static_end_time: {$ref: "#/$defs/positive"}
       coupled_ratio: {$ref: "#/$defs/positive"}

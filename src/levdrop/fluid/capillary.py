@@ -218,7 +218,7 @@ def _normal_gradient(drop: MPSDrop, geo: ParticleGeometry, areas):
     """P -> n_i . grad P_i at the surface particles, as the step's correction computes it: the
     compiled surface-only kernel for the default conservative gradient with a normal boundary
     term (``operators.normal_pressure_gradient_rows``), the scene's full gradient otherwise."""
-    from .terms import boundary_area_factor, pressure_gradients
+    from .terms import boundary_area_factor, pressure_gauge, pressure_gradients
 
     p = drop.p
     sidx, normals = geo.surface_index, geo.normals
@@ -241,7 +241,7 @@ def _normal_gradient(drop: MPSDrop, geo: ParticleGeometry, areas):
         return ops.normal_pressure_gradient_rows(
             drop.x,
             pres,
-            float(pres.min()),
+            pressure_gauge(drop, pres),
             rows,
             normals,
             beta,

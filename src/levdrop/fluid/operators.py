@@ -114,8 +114,9 @@ def kernel_sums(x, ptr, idx, re):
 
 
 @njit(cache=True, parallel=True)
-def divergence(x, u, ptr, idx, re, coef):
-    """div u_i = (D/d0) sum_j (u_j - u_i) . r_ij w / r^2   (coef = D/d0)."""
+def divergence(x, u, ptr, idx, pw, coef):
+    """div u_i = (D/d0) sum_j (u_j - u_i) . r_ij w / r^2   (coef = D/d0); ``pw`` the pairs'
+    weights (``pair_weights``)."""
     n = x.shape[0]
     out = np.zeros(n)
     for i in prange(n):
@@ -126,7 +127,7 @@ def divergence(x, u, ptr, idx, re, coef):
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            w = weight(np.sqrt(r2), re)
+            w = pw[k]
             s += ((u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy + (u[j, 2] - u[i, 2]) * dz) * w / r2
         out[i] = coef * s
     return out

@@ -53,6 +53,10 @@ class MPSParameters:
     ppe_preconditioner: str = "two_level"  # ppe.ppe_preconditioners
     # how sigma kappa enters the PPE: capillary.surface_tension_schemes (explicit: the article's)
     surface_tension_scheme: str = "explicit"
+    # FGMRES iterations refining eq. (11)'s approximate projection to the exact one, D G P = s
+    # (``projection``); 0: the article's approximate projection, whose left-over divergence
+    # the next step removes, a lag that lowers the damping in proportion to the step
+    projection_iterations: int = 0
     # CG relative residual |b - A P| <= rtol |b|.  1e-6: warm started from the extrapolated
     # pressure (``step.MPSDrop.pressure_guess``) CG then takes 4-5 iterations a step at a/12
     # instead of 13 at 1e-8, and the step's outcome moves by far less than anything the study
@@ -88,6 +92,13 @@ class MPSParameters:
                     f"numerics.mps.{f.name}",
                     f"{value!r} is not a registered variant; registered: {', '.join(allowed)}",
                 )
+
+        if self.projection_iterations and self.pressure_gradient == "standard":
+            raise SceneError(
+                "numerics.mps.projection_iterations",
+                f"{self.projection_iterations} needs a pressure gradient linear in P (conservative or "
+                "difference); the standard gradient takes min(P_i, P_j) pair by pair (use 0)",
+            )
 
     @property
     def influence_radius(self) -> float:

@@ -45,6 +45,7 @@ from .diagnostics import centroid, rigid_motion
 from .neighbours import NeighbourList, NeighbourSearch, SurfaceNeighbourSearch, neighbour_list
 from .parameters import MPSParameters
 from .ppe import PreconditionerArrays, conjugate_gradients, ppe_preconditioners
+from .projection import projected_pressure
 from .surface import detect_surface, outward_normals
 from .surface_mesh import spread_surface_forces, star_triangulation, vertex_areas_and_volume
 from .terms import pressure_gradients, viscosity_operators
@@ -152,6 +153,8 @@ class MPSDrop:
         self._triangulation = None  # (surface index, step, triangles): surface_element_areas
         self._surface_measure = None  # (surface points, areas, volume) of the last surface_element_areas
         self._geometry_cache = None  # (steps, positions array, ParticleGeometry): ``geometry``
+        self._ppe_system = None  # the PPE system of the step under way (``ppe_system``)
+        self.pressure_gauge = None  # P0 of the conservative gradient when held (``terms.pressure_gauge``)
         self.neighbours: NeighbourList | None = None  # the last step's neighbour list (at its start)
         re = params.influence_radius
         # d0 and lambda0 (article: 'd0 its value in the initial lattice'): the ideal
@@ -325,12 +328,29 @@ class MPSDrop:
         timer = self.timer
         geo = self._geometry_now()
         self._geometry_cache = None
+        self._ppe_system = None
         with timer.stage("explicit"):
             ustar, prad, areas = self._provisional_velocity(dt, geo, tractions)
         with timer.stage("ppe"):
             pres, its, res = self._pressure(dt, geo, ustar, prad)
-        with timer.stage("correction"):
-            self._correct(dt, geo, ustar, pres, areas)
+        if self.p.projection_iterations and self._ppe_system is not None:
+            # eq. (11)'s approximate projection refined to the exact one (``projection``), whose
+            # gradient is linear in P only at a fixed gauge P0: the PPE pressure's minimum, held
+            # through the correction (``terms.pressure_gauge``)
+            self.pressure_gauge = float(pres.min())
+            try:
+                with timer.stage("projection"):
+                    pres, inner, _, _ = projected_pressure(
+                        self, geo, self._ppe_system, pres, areas, self.p.projection_iterations
+                    )
+                its += inner
+                with timer.stage("correction"):
+                    self._correct(dt, geo, ustar, pres, areas)
+            finally:
+                self.pressure_gauge = None
+        else:
+            with timer.stage("correction"):
+                self._correct(dt, geo, ustar, pres, areas)
         return StepInfo(n_surface=len(geo.surface_index), cg_iterations=its, cg_residual=res)
 
     def _provisional_velocity(self, dt, geo: ParticleGeometry, tractions):
@@ -490,7 +510,8 @@ class MPSDrop:
         inner = row_of >= 0
         m = int(inner.sum())
         if m == 0:
-            return PPESystem(nb, geo.pair_weights, surf, inner, lap, None, None, None)
+            self._ppe_system = PPESystem(nb, geo.pair_weights, surf, inner, lap, None, None, None)
+            return self._ppe_system
         src = p.density / dt * div
         if p.density_correction > 0:
             src = src - p.density * p.density_correction / dt**2 * (d - self.d_ref) / self.d_ref
@@ -498,7 +519,8 @@ class MPSDrop:
         itype = np.int32 if len(data) < 2**31 else np.int64
         A = sp.csr_matrix((data, indices.astype(itype, copy=False), indptr.astype(itype)), shape=(m, m))
         M = self.preconditioner.arrays(A, np.flatnonzero(inner), self.x)
-        return PPESystem(nb, geo.pair_weights, surf, inner, lap, A, M, src)
+        self._ppe_system = PPESystem(nb, geo.pair_weights, surf, inner, lap, A, M, src)
+        return self._ppe_system
 
     def solve_ppe_system(self, system: "PPESystem", psurf, guess, rtol=None, with_source=True):
         """Solve ``system`` for the Dirichlet surface pressure ``psurf`` (N,; surface rows used),

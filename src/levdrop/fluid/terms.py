@@ -54,6 +54,14 @@ def standard_viscosity(drop: MPSDrop, geo: ParticleGeometry) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- pressure gradient
+def pressure_gauge(drop: MPSDrop, pressure: np.ndarray) -> float:
+    """P0 of the conservative gradient's pair sum (P_i + P_j - 2 P0): min P, every pair repulsive;
+    while the step refines its pressure to the exact projection (``projection``), the minimum of
+    eq. (11)'s pressure, held (``MPSDrop.pressure_gauge``), so that the gradient is linear in P."""
+    held = getattr(drop, "pressure_gauge", None)
+    return float(pressure.min()) if held is None else held
+
+
 @pressure_gradients.register("conservative")
 def conservative_gradient(
     drop: MPSDrop, geo: ParticleGeometry, pressure: np.ndarray, areas: np.ndarray | None
@@ -152,7 +160,7 @@ def deficiency_boundary(
     return ops.pressure_gradient_conservative(
         drop.x,
         pressure,
-        float(pressure.min()),
+        pressure_gauge(drop, pressure),
         geo.surface,
         nb.ptr,
         nb.idx,
@@ -203,7 +211,7 @@ def _normal_boundary_gradient(drop: MPSDrop, geo: ParticleGeometry, pressure, be
     return ops.pressure_gradient_normal_boundary(
         drop.x,
         pressure,
-        float(pressure.min()),
+        pressure_gauge(drop, pressure),
         geo.surface,
         normals,
         beta,

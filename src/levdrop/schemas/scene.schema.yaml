@@ -190,6 +190,13 @@ properties:
           # the viscous term a Runge-Kutta-Legendre super-step; the step is set by the
           # advective limit and the coupling interval); fluid/capillary.py, paper/mps.md section 6
           surface_tension_scheme: {enum: [explicit, semi_implicit], default: explicit}
+          # iterations of flexible GMRES that refine the pressure of the PPE (an approximate
+          # projection: the MPS Laplacian is not the divergence of the pressure gradient) to the
+          # exact projection D G P = source; 0: the article's PPE alone, whose left-over divergence
+          # the next step removes, a step late (the l = 2 damping then falls in proportion to the
+          # step: +13.9 % decay error at 0.2 ms against +6.6 % at 20 us, a/12). 4: +4.3 % at
+          # 0.2 ms, for ~2x the step's cost; fluid/projection.py, paper/mps.md section 6
+          projection_iterations: {type: integer, minimum: 0, maximum: 50, default: 0}
           # Verlet skin of the neighbour list, as a fraction of the influence radius: the list
           # is kept at r_e (1 + skin) and searched afresh only when particles have moved
           # relative to each other by more than the skin allows (the same neighbours, exactly);

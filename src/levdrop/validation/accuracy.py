@@ -300,6 +300,16 @@ FIT_SPECS: list[FitSpec] = [
         "increment's (paper/mps.md section 6)",
     ),
     FitSpec(
+        "mps",
+        "time_step_projected",
+        "power",
+        "dt (s)",
+        1.0,
+        "order 1 still (symplectic Euler), but with the exact projection (fluid/projection.py) the "
+        "lagged pressure's anti-damping is gone and the spacing's error dominates: a small local "
+        "slope (paper/mps.md section 6)",
+    ),
+    FitSpec(
         "coupled",
         "coupling_interval",
         "power",

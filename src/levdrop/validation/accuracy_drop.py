@@ -38,9 +38,9 @@ DEFAULT_RATIO, DEFAULT_SAFETY, DEFAULT_INTERVAL_MS = 12, 0.5, 0.2
 
 
 def mps_run_name(kind: str, ratio: float, safety: float) -> str:
-    """``safety``: the safety factor, or for kind "semi" the time step in s."""
-    if kind == "semi":
-        return f"semi_a{ratio:g}_dt{safety * 1e6:g}us"
+    """``safety``: the safety factor, or for kinds "semi" and "proj" the time step in s."""
+    if kind in ("semi", "proj"):
+        return f"{kind}_a{ratio:g}_dt{safety * 1e6:g}us"
     return f"{kind}_a{ratio:g}_sf{safety:g}"
 
 
@@ -60,6 +60,10 @@ def mps_points(settings: Mapping) -> list[tuple[str, float, float]]:
     semi = p.get("mps_semi_implicit")
     if semi:
         pts += [("semi", semi["ratio"], dt) for dt in semi["time_steps"]]
+        # the same with the exact projection (fluid/projection.py): kind "proj"
+        proj = semi.get("projected")
+        if proj:
+            pts += [("proj", semi["ratio"], dt) for dt in proj["time_steps"]]
     return list(dict.fromkeys(pts))
 
 
@@ -107,7 +111,7 @@ def mps_table(scene_osc, run_dirs: dict, settings: Mapping) -> pd.DataFrame:
         m, ts = _run(d)
         ts = ts[ts["t"] > 0]  # the t = 0 row has no pressure yet
         base = {"stage": "mps", **_times(m), "n_particles": m["n_particles"], "dt": m["time_step"]["dt"]}
-        if kind in ("osc", "semi"):
+        if kind in ("osc", "semi", "proj"):
             fit = fit_damped_oscillation(
                 ts["t"].to_numpy(), ts["H"].to_numpy(), lamb["period_damped"], lamb["decay_time"]
             )
@@ -118,6 +122,18 @@ def mps_table(scene_osc, run_dirs: dict, settings: Mapping) -> pd.DataFrame:
                     m["time_step"]["dt"],
                 )
                 setting = f"a/{ratio:g}, semi-implicit, dt {m['time_step']['dt'] * 1e6:.3g} us"
+                label = f"{m['time_step']['dt'] * 1e6:.3g} us"
+            elif kind == "proj":
+                its = p["mps_semi_implicit"]["projected"]["iterations"]
+                knob, series, x = (
+                    "time_step_projected",
+                    f"a/{ratio:g}, semi-implicit, exact projection",
+                    m["time_step"]["dt"],
+                )
+                setting = (
+                    f"a/{ratio:g}, semi-implicit, exact projection ({its} iterations), "
+                    f"dt {m['time_step']['dt'] * 1e6:.3g} us"
+                )
                 label = f"{m['time_step']['dt'] * 1e6:.3g} us"
             elif safety == DEFAULT_SAFETY:
                 knob, series, x = "particle_spacing", f"dt: {safety:g} x the stability limits", 1.0 / ratio

@@ -320,21 +320,24 @@ def test_kill_between_snapshot_and_series_resumes_exactly(reference, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "setting",
+    "settings",
     [
         # the semi-implicit surface tension starts each step's fixed point from the last step's
         # implicit increment (``capillary``): a snapshot must carry it, or the resumed run would
         # differ within the fixed point's tolerance
-        "numerics.mps.surface_tension_scheme=semi_implicit",
+        ("numerics.mps.surface_tension_scheme=semi_implicit",),
         # renormalised_free moves the Dirichlet pressure with the gradient of the last step's
         # pressure (``step.MPSDrop._pressure``), which a snapshot carries
-        "numerics.mps.boundary_pressure=renormalised_free",
+        ("numerics.mps.boundary_pressure=renormalised_free",),
+        # the exact projection holds the gauge within the step only and starts from eq. (11)'s
+        # pressure: nothing more to carry, which this checks (``projection``)
+        ("numerics.mps.surface_tension_scheme=semi_implicit", "numerics.mps.projection_iterations=4"),
     ],
 )
-def test_a_run_with_state_carried_between_steps_killed_at_a_snapshot_resumes_exactly(tmp_path, setting):
+def test_a_run_with_state_carried_between_steps_killed_at_a_snapshot_resumes_exactly(tmp_path, settings):
     """Numerics whose step reads more of the last step than x, u and P: SIGKILL after the second
     snapshot, --resume: byte for byte the uninterrupted run."""
-    extra = (f"--set={setting}",)
+    extra = tuple(f"--set={s}" for s in settings)
     ref = tmp_path / "reference"
     res = main_in_process(small_run(ref, *extra))
     assert res.returncode == 0, res.stderr

@@ -25,7 +25,7 @@ STAGE_TITLES = {
     "kwave": "k-Wave: error of |p| against the closed form vs run time\n"
     "(labels: grid points per wavelength, ppw)",
     "mps": "MPS drop alone: errors against the exact viscous mode and the Laplace pressure vs run time\n"
-    "(labels: particle spacing as a fraction of the radius, or the time-step safety factor)",
+    "(labels: particle spacing as a fraction of the radius, the time-step safety factor, or the time step)",
     "coupled": "Coupled DPSM-MPS run: differences from the finest run vs run time\n"
     "(labels: coupling interval, or particle spacing as a fraction of the radius)",
 }

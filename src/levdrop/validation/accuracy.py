@@ -296,8 +296,8 @@ FIT_SPECS: list[FitSpec] = [
         "dt (s)",
         1.0,
         "order 1, as the explicit step (the symplectic implicit increment moves the frequency by "
-        "O(dt^2) only, fluid/capillary.py); the decay's first-order error is the scheme's, not the "
-        "increment's (paper/mps.md section 6)",
+        "O(dt^2) only, fluid/capillary.py); the decay's first-order error is the approximate "
+        "projection's lag (fluid/projection.py), not the increment's (paper/mps.md section 6)",
     ),
     FitSpec(
         "mps",

@@ -3,6 +3,7 @@ tension (issue 16, goal 3; fluid/capillary.py).  Prints a table.
 
     python benchmarks/bench_stability_limit.py [--ratios 6 8 12] [--end-time 0.01]
         [--factors 0.5 0.75 1 1.3 1.7 2.2 3 4 6 9] [--schemes explicit semi_implicit]
+        [--projection-iterations K]
 
 The drop of the l = 2 check (a = 1 mm glycerol, eps = 0.05, viscosity and surface tension,
 zero g), stepped directly (``MPSDrop.step``, no scene refusal of a step above the limits)
@@ -14,7 +15,8 @@ spacing the table gives the largest stable factor of those tried and the first u
 (factors are tried in increasing order and a scheme stops at its first failure).  At a/12
 the explicit viscous limit 0.2 l0^2 / nu is 1.62x the capillary one: an explicit step fails
 there too (the semi-implicit scheme takes its viscous term in a Runge-Kutta-Legendre
-super-step, ``fluid.capillary``).
+super-step, ``fluid.capillary``).  ``--projection-iterations`` sets
+numerics.mps.projection_iterations for every run (the exact projection, ``fluid.projection``).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import os
 import time
 
 
-def stable(ratio: float, scheme: str, dt: float, end_time: float) -> tuple[bool, str]:
+def stable(ratio: float, scheme: str, dt: float, end_time: float, projection: int = 0) -> tuple[bool, str]:
     from levdrop.fluid.diagnostics import drop_diagnostics
     from levdrop.fluid.lattice import initial_particles
     from levdrop.fluid.step import MPSDrop, MPSParameters
@@ -37,6 +39,7 @@ def stable(ratio: float, scheme: str, dt: float, end_time: float) -> tuple[bool,
         kinematic_viscosity=20e-6,
         particle_spacing=a / ratio,
         surface_tension_scheme=scheme,
+        projection_iterations=projection,
     )
     x, u = initial_particles((0, 0, 0), a, a / ratio, lattice="ring_shells", deformation_l2=0.05)
     drop = MPSDrop(p, x, u)
@@ -57,6 +60,7 @@ def main() -> None:
     ap.add_argument("--end-time", type=float, default=0.01)
     ap.add_argument("--factors", type=float, nargs="+", default=[0.5, 0.75, 1, 1.3, 1.7, 2.2, 3, 4, 6, 9])
     ap.add_argument("--schemes", nargs="+", default=["explicit", "semi_implicit"])
+    ap.add_argument("--projection-iterations", type=int, default=0, help="numerics.mps.projection_iterations")
     args = ap.parse_args()
     load0 = os.getloadavg()[0]
     rows = []
@@ -68,7 +72,7 @@ def main() -> None:
             last_ok, first_bad, why = None, None, ""
             t0 = time.process_time()
             for f in sorted(args.factors):
-                ok, why_f = stable(ratio, scheme, f * cap, args.end_time)
+                ok, why_f = stable(ratio, scheme, f * cap, args.end_time, args.projection_iterations)
                 if ok:
                     last_ok = f
                 else:
@@ -77,7 +81,8 @@ def main() -> None:
             rows.append((ratio, scheme, cap, visc, last_ok, first_bad, why, time.process_time() - t0))
     print(
         f"largest stable step, l = 2 drop, {args.end_time * 1e3:g} ms per try; load average {load0:.1f} "
-        f"at the start, {os.getloadavg()[0]:.1f} at the end"
+        f"at the start, {os.getloadavg()[0]:.1f} at the end; projection iterations "
+        f"{args.projection_iterations}"
     )
     print(
         f"{'a/l0':>5} {'scheme':>13} {'cap. limit':>10} {'visc. limit':>11} {'stable at':>16} "

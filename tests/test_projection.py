@@ -109,3 +109,19 @@ def test_a_projection_needs_a_gradient_linear_in_the_pressure():
     with pytest.raises(SceneError, match="numerics.mps.projection_iterations"):
         MPSParameters(RHO, SIGMA, NU, A / 6, pressure_gradient="standard", projection_iterations=2)
     assert MPSParameters(RHO, SIGMA, NU, A / 6).projection_iterations == 0
+
+
+def test_the_memory_estimate_counts_the_projections_vectors():
+    """The exact projection keeps 2 k + 1 vectors of the interior rows (its Krylov basis and the
+    preconditioned directions): the work limits' memory estimate (``levdrop.limits``) adds
+    8 (2 k + 1) bytes per particle, so a large k at a fine spacing is refused before it runs."""
+    from pathlib import Path
+
+    from levdrop import limits
+    from levdrop.scene import load_scene
+
+    scene = Path(__file__).resolve().parents[1] / "data" / "scenes" / "mps_l2_oscillation.yaml"
+    plain = limits.estimate(load_scene(scene), "run")
+    projected = limits.estimate(load_scene(scene, {"numerics.mps.projection_iterations": 4}), "run")
+    assert projected.memory_bytes - plain.memory_bytes == pytest.approx(8.0 * 9 * plain.particles)
+    assert dict(projected.memory_parts)["numerics.mps.projection_iterations"] > 0

@@ -15,8 +15,9 @@ Every subcommand that solves (``field``, ``forces``, ``run``; ``validate`` check
 * **memory**: the interpreter with numpy, scipy and numba (``BASE_BYTES``), one dense
   complex n_W x n_W wall LU per drive kept (16 n_W^2 bytes) plus one being factorised, the
   drop blocks (16 n_W (n_D + 2 P) x 3 with the P = 192 equivalent sources, 2 x 16 n_D^2), the
-  MPS state and neighbour lists (``BYTES_PER_PARTICLE``) and the series rows kept in memory
-  (``BYTES_PER_ROW``).  Calibrated on this machine (ru_maxrss): ``levdrop forces`` of the
+  MPS state and neighbour lists (``BYTES_PER_PARTICLE``), the exact projection's 2 k + 1
+  vectors per particle (numerics.mps.projection_iterations = k) and the series rows kept in
+  memory (``BYTES_PER_ROW``).  Calibrated on this machine (ru_maxrss): ``levdrop forces`` of the
   article scene needs 0.64 GB at 4 mm walls (estimate 0.82 GB), 0.40 GB at 6 mm (0.47 GB);
   an MPS run 0.26 GB at a/6 and 0.31 GB at a/18 (24 408 particles; estimate 0.45 GB).
 
@@ -171,6 +172,9 @@ def estimate(scene: Scene, command: str, drive: str | None = None, n_points: int
         )
     if n:
         parts.append(("numerics.mps.particle_spacing", BYTES_PER_PARTICLE * n))
+        k = scene.numerics.mps.projection_iterations
+        if k:  # the exact projection's Krylov basis and preconditioned vectors (fluid/projection.py)
+            parts.append(("numerics.mps.projection_iterations", 8.0 * (2 * k + 1) * n))
     if steps:
         parts.append(("numerics.end_time", BYTES_PER_ROW * steps))
     if n_points:

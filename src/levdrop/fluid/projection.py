@@ -130,7 +130,7 @@ def projected_pressure(
             PRECONDITIONER_RTOL,
             PRECONDITIONER_MAXITER,
         )
-        inner_its += abs(its)
+        inner_its += its if its >= 0 else PRECONDITIONER_MAXITER  # -1: stopped at the cap
         Z[j] = z
         trial[rows] = z
         w = div_grad_linear(trial)

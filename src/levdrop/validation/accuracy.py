@@ -305,9 +305,10 @@ FIT_SPECS: list[FitSpec] = [
         "power",
         "dt (s)",
         1.0,
-        "order 1 still (symplectic Euler), but with the exact projection (fluid/projection.py) the "
-        "lagged pressure's anti-damping is gone and the spacing's error dominates: a small local "
-        "slope (paper/mps.md section 6)",
+        "order 1 still (symplectic Euler; the period keeps the implicit increment's frequency "
+        "error), but with the exact projection (fluid/projection.py) the lagged pressure's "
+        "anti-damping is gone: the decay error is flat in dt, the spacing's error dominates "
+        "(paper/mps.md section 6)",
     ),
     FitSpec(
         "coupled",

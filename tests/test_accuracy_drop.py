@@ -99,3 +99,26 @@ def test_a_coupled_points_cost_leaves_out_the_wall_factorisation(tmp_path):
         table = ad.coupled_table(dirs, CI)
         costs[cache] = table[["wall_seconds", "cpu_seconds"]].to_numpy()
     assert np.allclose(costs["cold"], [20.0, 16.0]) and np.allclose(costs["warm"], costs["cold"])
+
+
+def test_semi_implicit_and_projected_points_become_their_own_series(tmp_path):
+    """The profile's mps_semi_implicit points (and its ``projected`` ones: the exact projection,
+    fluid/projection.py) run as kinds "semi" and "proj" at fixed steps; each is a series of its
+    own knob, its x the step, its errors those built into the fake run."""
+    full = yaml.safe_load((ROOT / "config" / "profiles" / "full.yaml").read_text())["accuracy"]
+    points = ad.mps_points(full)
+    assert ("proj", 12, 2e-4) in points and ("proj", 12, 4e-4) in points and ("semi", 12, 2e-4) in points
+    assert ad.mps_run_name("proj", 12, 4e-4) == "proj_a12_dt400us"
+    mode = viscous_drop_mode(2, A, RHO, SIGMA, NU)
+    t = np.linspace(0, 0.025, 500)
+    dirs = {}
+    for kind, fd in (("semi", 1.14), ("proj", 1.05)):
+        H = 1 - 0.07 * np.exp(-t / (mode["decay_time"] * fd)) * np.cos(2 * np.pi * t / mode["period"])
+        frame = pd.DataFrame({"t": t, "H": H, "p_interior": 2 * SIGMA / A})
+        dirs[(kind, 12, 2e-4)] = fake_run(tmp_path / kind, frame, dt=2e-4)
+    table = ad.mps_table(SCENE, dirs, full)
+    dec = table[table.reference == "l = 2 decay time"].set_index("knob")
+    assert dec.loc["time_step_semi_implicit", "error"] == pytest.approx(0.14, abs=5e-3)
+    assert dec.loc["time_step_projected", "error"] == pytest.approx(0.05, abs=5e-3)
+    assert dec.loc["time_step_projected", "x"] == 2e-4
+    assert "exact projection (4 iterations)" in dec.loc["time_step_projected", "setting"]

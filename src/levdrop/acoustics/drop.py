@@ -119,10 +119,10 @@ class DropAcoustics:
         the compressed ones (``DPSMSolver.prepare``, which builds any expansion first, here):
         each is then dense work on its own thread's BLAS (``threads.serial_blas``), the same bits
         as in turn.  Timed as one stage, dpsm_drop_<f1>+<f2>, the wall time of both."""
-        if len(names) != 2 or numba.get_num_threads() < 2:
-            return {name: self.field(name, surface, source_offset) for name in names}
-        solvers = [self.solver(name) for name in names]  # walls first, as in turn
-        if solvers[0] is solvers[1]:  # two drives at one frequency share a solver (dpsm.solver_for)
+        solvers = [self.solver(name) for name in names]  # walls first
+        # in turn: one drive, one thread, or two drives at one frequency (one shared solver,
+        # dpsm.solver_for)
+        if len(names) != 2 or numba.get_num_threads() < 2 or solvers[0] is solvers[1]:
             return {name: self.field(name, surface, source_offset) for name in names}
         drives = [self.scene.drive(name) for name in names]
         offset = self._offset(source_offset)

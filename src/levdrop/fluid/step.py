@@ -333,24 +333,22 @@ class MPSDrop:
             ustar, prad, areas = self._provisional_velocity(dt, geo, tractions)
         with timer.stage("ppe"):
             pres, its, res = self._pressure(dt, geo, ustar, prad)
-        if self.p.projection_iterations and self._ppe_system is not None:
-            # eq. (11)'s approximate projection refined to the exact one (``projection``), whose
-            # gradient is linear in P only at a fixed gauge P0: the PPE pressure's minimum, held
-            # through the correction (``terms.pressure_gauge``)
-            self.pressure_gauge = float(pres.min())
-            try:
+        project = bool(self.p.projection_iterations) and self._ppe_system is not None
+        try:
+            if project:
+                # eq. (11)'s approximate projection refined to the exact one (``projection``), whose
+                # gradient is linear in P only at a fixed gauge P0: the PPE pressure's minimum, held
+                # through the correction (``terms.pressure_gauge``)
+                self.pressure_gauge = float(pres.min())
                 with timer.stage("projection"):
                     pres, inner, _, _ = projected_pressure(
                         self, geo, self._ppe_system, pres, areas, self.p.projection_iterations
                     )
                 its += inner
-                with timer.stage("correction"):
-                    self._correct(dt, geo, ustar, pres, areas)
-            finally:
-                self.pressure_gauge = None
-        else:
             with timer.stage("correction"):
                 self._correct(dt, geo, ustar, pres, areas)
+        finally:
+            self.pressure_gauge = None
         return StepInfo(n_surface=len(geo.surface_index), cg_iterations=its, cg_residual=res)
 
     def _provisional_velocity(self, dt, geo: ParticleGeometry, tractions):

@@ -115,26 +115,16 @@ def mps_table(scene_osc, run_dirs: dict, settings: Mapping) -> pd.DataFrame:
             fit = fit_damped_oscillation(
                 ts["t"].to_numpy(), ts["H"].to_numpy(), lamb["period_damped"], lamb["decay_time"]
             )
-            if kind == "semi":
-                knob, series, x = (
-                    "time_step_semi_implicit",
-                    f"a/{ratio:g}, semi-implicit",
-                    m["time_step"]["dt"],
-                )
-                setting = f"a/{ratio:g}, semi-implicit, dt {m['time_step']['dt'] * 1e6:.3g} us"
-                label = f"{m['time_step']['dt'] * 1e6:.3g} us"
-            elif kind == "proj":
-                its = p["mps_semi_implicit"]["projected"]["iterations"]
-                knob, series, x = (
-                    "time_step_projected",
-                    f"a/{ratio:g}, semi-implicit, exact projection",
-                    m["time_step"]["dt"],
-                )
-                setting = (
-                    f"a/{ratio:g}, semi-implicit, exact projection ({its} iterations), "
-                    f"dt {m['time_step']['dt'] * 1e6:.3g} us"
-                )
-                label = f"{m['time_step']['dt'] * 1e6:.3g} us"
+            if kind in ("semi", "proj"):  # fixed steps: x is the step
+                scheme, knob, detail = "semi-implicit", "time_step_semi_implicit", ""
+                if kind == "proj":
+                    its = p["mps_semi_implicit"]["projected"]["iterations"]
+                    scheme, knob = "semi-implicit, exact projection", "time_step_projected"
+                    detail = f" ({its} iterations)"
+                x = m["time_step"]["dt"]
+                series = f"a/{ratio:g}, {scheme}"
+                setting = f"{series}{detail}, dt {x * 1e6:.3g} us"
+                label = f"{x * 1e6:.3g} us"
             elif safety == DEFAULT_SAFETY:
                 knob, series, x = "particle_spacing", f"dt: {safety:g} x the stability limits", 1.0 / ratio
             else:
